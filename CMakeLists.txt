@@ -1,0 +1,117 @@
+cmake_minimum_required(VERSION 3.20)
+project(mpc3 VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for the host and (with toolchains/cortex-m7.cmake) the Cortex-M7.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}" MPC3_TOP_LEVEL)
+option(MPC3_BUILD_C_API "Build the C API shared library (libmpc3_c)" ON)
+option(MPC3_BUILD_TESTS "Build the C++ tests" ${MPC3_TOP_LEVEL})
+option(MPC3_BUILD_BENCHMARKS "Build the benchmark programs" ${MPC3_TOP_LEVEL})
+
+# The sizes compiled into the C API. Each size is its own translation unit (about 4 s each on two
+# cores, DESIGN.md section 7). MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g. "12:6;16:3".
+set(MPC3_CONTROLLER_ORDERS 3 4 5 6 7 8 9 10 CACHE STRING "Chebyshev orders n of the C API")
+set(MPC3_CONTROLLER_AXES 1 2 3 4 5 6 CACHE STRING "Axis counts q of the C API")
+set(MPC3_EXTRA_CONTROLLER_SIZES "" CACHE STRING "Extra n:q controller sizes of the C API")
+set(MPC3_DISCRETE_SAMPLES 5 10 20 40 CACHE STRING "Samples P of the discrete baseline in the C API")
+set(MPC3_DISCRETE_AXES 1 3 6 CACHE STRING "Axis counts q of the discrete baseline in the C API")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# ---- the header-only core -------------------------------------------------------------------
+add_library(mpc3 INTERFACE)
+add_library(mpc3::mpc3 ALIAS mpc3)
+target_include_directories(mpc3 INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mpc3 INTERFACE Eigen3::Eigen)
+target_compile_features(mpc3 INTERFACE cxx_std_17)
+
+set(MPC3_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# ---- the C API shared library ----------------------------------------------------------------
+if(MPC3_BUILD_C_API)
+  set(sizes_inc "")
+  set(instance_objects "")
+  set(controller_sizes "")
+  foreach(n IN LISTS MPC3_CONTROLLER_ORDERS)
+    foreach(q IN LISTS MPC3_CONTROLLER_AXES)
+      list(APPEND controller_sizes "${n}:${q}")
+    endforeach()
+  endforeach()
+  list(APPEND controller_sizes ${MPC3_EXTRA_CONTROLLER_SIZES})
+  list(REMOVE_DUPLICATES controller_sizes)
+  foreach(size IN LISTS controller_sizes)
+    string(REPLACE ":" ";" nq "${size}")
+    list(GET nq 0 n)
+    list(GET nq 1 q)
+    add_library(mpc3_controller_${n}_${q} OBJECT src/controller_instance.cpp)
+    target_compile_definitions(mpc3_controller_${n}_${q} PRIVATE MPC3_N=${n} MPC3_Q=${q})
+    list(APPEND instance_objects mpc3_controller_${n}_${q})
+    string(APPEND sizes_inc "MPC3_CONTROLLER_SIZE(${n}, ${q})\n")
+  endforeach()
+  foreach(p IN LISTS MPC3_DISCRETE_SAMPLES)
+    foreach(q IN LISTS MPC3_DISCRETE_AXES)
+      add_library(mpc3_discrete_${p}_${q} OBJECT src/discrete_instance.cpp)
+      target_compile_definitions(mpc3_discrete_${p}_${q} PRIVATE MPC3_P=${p} MPC3_Q=${q})
+      list(APPEND instance_objects mpc3_discrete_${p}_${q})
+      string(APPEND sizes_inc "MPC3_DISCRETE_SIZE(${p}, ${q})\n")
+    endforeach()
+  endforeach()
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mpc3_sizes.inc CONTENT "${sizes_inc}")
+
+  add_library(mpc3_c SHARED src/mpc3_c.cpp)
+  foreach(obj IN LISTS instance_objects)
+    target_link_libraries(${obj} PRIVATE mpc3)
+    target_include_directories(${obj} PRIVATE src)
+    target_compile_options(${obj} PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS})
+    set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                            CXX_VISIBILITY_PRESET hidden)
+    target_sources(mpc3_c PRIVATE $<TARGET_OBJECTS:${obj}>)
+  endforeach()
+  target_include_directories(mpc3_c PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/generated
+                             PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+  target_link_libraries(mpc3_c PRIVATE mpc3)
+  target_compile_options(mpc3_c PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS})
+  set_target_properties(mpc3_c PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                          VISIBILITY_INLINES_HIDDEN ON)
+endif()
+
+# ---- tests and benchmarks --------------------------------------------------------------------
+if(MPC3_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+if(MPC3_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+# ---- install ---------------------------------------------------------------------------------
+if(DEFINED SKBUILD)
+  # pip install .: the library and its header go next to the Python modules.
+  install(TARGETS mpc3_c LIBRARY DESTINATION ${SKBUILD_PLATLIB_DIR}/mpc3_c)
+  install(FILES src/mpc3.h DESTINATION ${SKBUILD_PLATLIB_DIR}/mpc3_c)
+else()
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/mpc3 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS mpc3 EXPORT mpc3Targets)
+  if(MPC3_BUILD_C_API)
+    install(TARGETS mpc3_c EXPORT mpc3Targets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(FILES src/mpc3.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+  install(EXPORT mpc3Targets NAMESPACE mpc3:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpc3)
+  configure_package_config_file(cmake/mpc3Config.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/mpc3Config.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpc3)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mpc3ConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mpc3Config.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/mpc3ConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mpc3)
+endif()

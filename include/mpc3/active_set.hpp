@@ -1,0 +1,333 @@
+// A dual active-set QP solver (Goldfarb-Idnani family, as in DAQP) with fixed-capacity storage.
+//
+// It solves, in the transformed variable u = R x + R^-T f of a problem whose Hessian H = R'R is
+// factorised once,
+//     min 0.5 |u|^2   s.t.   lo_i <= m_i u <= hi_i    (lo_i = hi_i: an equality row)
+// where the rows m_i come from a Rows provider (below). The working set W holds (row, side) pairs
+// with the Gram matrix E_W E_W' factorised as L D L' (unit lower L, packed). Only the bounds change
+// between solves, so the previous W, its factorisation and its multipliers (which are dual
+// feasible whatever the bounds) are a legal warm start.
+//
+// Rows concept (see dense_rows.hpp, block_rows.hpp): Scalar, kMaxRows, kMaxVars, rows(), vars(),
+// sides_differ(i), and for the "effective" row e(i, side) -- side +1: the row of "m u <= hi"; side -1: minus the
+// row of "m u >= lo" -- the operations
+//     dot(i, side, u) = e . u,   axpy(i, side, c, u): u += c e,   inner(i, si, j, sj) = e_i . e_j.
+// A provider may give the two sides different rows (a soft row relaxes both bounds with the
+// same slack), so both sides of one row can be in W at once.
+//
+// Failure modes designed against (DESIGN.md section 3): a hard iteration cap, a stall guard, a
+// singular-pivot test with the dual-ray step, a residual check before reporting optimal, and a cold
+// start after any failure.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "status.hpp"
+
+namespace mpc3 {
+
+template <typename S>
+struct SolverTolerances;
+template <>
+struct SolverTolerances<double> {
+  static constexpr double feasibility = 1e-10;  // relative to 1 + |bound|
+  static constexpr double pivot = 1e-12;        // relative to |e_j|^2
+};
+template <>
+struct SolverTolerances<float> {
+  static constexpr float feasibility = 2e-5f;
+  static constexpr float pivot = 1e-6f;
+};
+
+template <typename Rows>
+class ActiveSetSolver {
+ public:
+  using S = typename Rows::Scalar;
+  static constexpr int kMaxRows = Rows::kMaxRows;
+  static constexpr int kMaxVars = Rows::kMaxVars;
+  static constexpr int kMaxActive = kMaxVars;  // a nonsingular W has at most vars() rows
+
+  ActiveSetSolver() { reset(); }
+
+  // Forget the working set: the next solve starts cold.
+  void reset() {
+    num_active_ = 0;
+    for (int i = 0; i < kMaxRows; ++i) in_set_[i] = 0;
+  }
+
+  void set_max_iterations(int n) { max_iterations_ = n > 0 ? n : 1; }
+  int max_iterations() const { return max_iterations_; }
+  int iterations() const { return iterations_; }
+  int num_active() const { return num_active_; }
+
+  // Solve for the row bounds lo, hi (length rows(); +-infinity allowed, lo <= hi checked by the
+  // caller). On kOptimal, u() is the transformed solution. On any other status W is cleared.
+  Status solve(const Rows& rows, const S* lo, const S* hi) {
+    iterations_ = 0;
+    if (!working_set_valid(rows, lo, hi)) reset();
+    if (num_active_ == 0 && !add_equalities(rows, lo, hi)) return fail(Status::kInfeasible);
+    bool refactored = false;
+    int degenerate_run = 0;
+    const int stall_limit = 2 * kMaxActive + 10;
+    for (;;) {
+      solve_kkt(lo, hi);
+      int block = -1;
+      S step = 1;
+      for (int k = 0; k < num_active_; ++k) {
+        if (side_[k] == 0 || lambda_star_[k] >= 0) continue;
+        const S t = lambda_[k] / (lambda_[k] - lambda_star_[k]);
+        if (block < 0 || t < step) step = t, block = k;
+      }
+      if (block >= 0) {  // partial dual step to the first multiplier that reaches zero
+        for (int k = 0; k < num_active_; ++k) lambda_[k] += step * (lambda_star_[k] - lambda_[k]);
+        degenerate_run = step > 0 ? 0 : degenerate_run + 1;
+        remove(block);
+        if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
+        if (degenerate_run > stall_limit) return fail(Status::kStalled);
+        continue;
+      }
+      for (int k = 0; k < num_active_; ++k) lambda_[k] = lambda_star_[k];
+      primal_from_multipliers(rows);
+
+      int add_row = 0, add_side = 0;
+      most_violated(rows, lo, hi, add_row, add_side);
+      if (add_side == 0) {
+        if (residual_ok(rows, lo, hi)) return Status::kOptimal;
+        if (refactored) return fail(Status::kNumericalFailure);
+        refactor(rows);
+        refactored = true;
+        continue;
+      }
+      // Add the most violated constraint; while it is linearly dependent on W, take the dual ray
+      // step that removes a blocking constraint (or proves infeasibility).
+      S lambda_new = 0;
+      for (;;) {
+        if (append(rows, add_row, add_side)) break;
+        int blk = -1;
+        S t = 0;
+        for (int k = 0; k < num_active_; ++k) {
+          if (side_[k] == 0 || ray_[k] >= 0) continue;
+          const S tk = -lambda_[k] / ray_[k];
+          if (blk < 0 || tk < t) t = tk, blk = k;
+        }
+        if (blk < 0) return fail(Status::kInfeasible);
+        for (int k = 0; k < num_active_; ++k) lambda_[k] += t * ray_[k];
+        lambda_new += t;
+        degenerate_run = t > 0 ? 0 : degenerate_run + 1;
+        remove(blk);
+        if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
+        if (degenerate_run > stall_limit) return fail(Status::kStalled);
+      }
+      lambda_[num_active_ - 1] = lambda_new;
+      if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
+    }
+  }
+
+  const S* u() const { return u_; }
+
+  // Multiplier of each row in the sign convention of the original rows: > 0 at the upper bound,
+  // < 0 at the lower bound (for rows whose two sides differ, the sum of both sides' values).
+  void multipliers(int num_rows, S* out) const {
+    for (int i = 0; i < num_rows; ++i) out[i] = 0;
+    for (int k = 0; k < num_active_; ++k) out[row_[k]] += (side_[k] < 0 ? -lambda_[k] : lambda_[k]);
+  }
+
+ private:
+  enum : std::uint8_t { kUpper = 1, kLower = 2 };
+
+  // lo = hi is an equality row unless its two sides differ (a soft row with lo = hi is two
+  // inequalities that the slack relaxes).
+  static bool is_equality(const Rows& rows, int i, S lo, S hi) {
+    return lo == hi && !rows.sides_differ(i);
+  }
+  static S tol(S bound) { return SolverTolerances<S>::feasibility * (1 + std::fabs(bound)); }
+  static S bound_of(int side, S lo, S hi) { return side < 0 ? -lo : hi; }
+  static std::uint8_t flag_of(int side) { return side < 0 ? kLower : kUpper; }
+
+  Status fail(Status s) {
+    reset();
+    return s;
+  }
+
+  // A warm start is kept only while each member still refers to a finite bound of the same kind
+  // (equality or inequality) and every equality row is a member.
+  bool working_set_valid(const Rows& rows, const S* lo, const S* hi) const {
+    int eq_members = 0;
+    for (int k = 0; k < num_active_; ++k) {
+      const int i = row_[k];
+      const bool eq = is_equality(rows, i, lo[i], hi[i]);
+      if ((side_[k] == 0) != eq) return false;
+      if (eq) ++eq_members;
+      const S b = side_[k] < 0 ? lo[i] : hi[i];
+      if (!std::isfinite(b)) return false;
+    }
+    int eq_rows = 0;
+    for (int i = 0; i < rows.rows(); ++i) eq_rows += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
+    return eq_rows == eq_members;
+  }
+
+  // Cold start: W = the equality rows. A dependent equality that holds is redundant and skipped;
+  // one that does not is infeasible.
+  bool add_equalities(const Rows& rows, const S* lo, const S* hi) {
+    for (int i = 0; i < rows.rows(); ++i) {
+      if (!is_equality(rows, i, lo[i], hi[i])) continue;
+      if (append(rows, i, 0)) {
+        lambda_[num_active_ - 1] = 0;
+        continue;
+      }
+      // dependent: the ray r satisfies e_i = sum_k -ray_k e_k, so the row's value is fixed by W
+      S implied = 0;
+      for (int k = 0; k < num_active_; ++k) implied -= ray_[k] * hi[row_[k]];
+      if (std::fabs(implied - hi[i]) > tol(hi[i])) return false;
+    }
+    return true;
+  }
+
+  S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
+  S L(int i, int j) const { return l_[i * (i - 1) / 2 + j]; }
+
+  // Append (row, side) to W, extending L D L'. If the new row is (numerically) dependent on W,
+  // W is left unchanged, ray_ holds p with e_new = -sum_k ray_k e_k, and false is returned.
+  bool append(const Rows& rows, int row, int side) {
+    const int m = num_active_;
+    const int s = side == 0 ? 1 : side;
+    const S nrm = rows.inner(row, s, row, s);
+    S pivot = nrm;
+    for (int k = 0; k < m; ++k) {
+      S y = rows.inner(row_[k], side_[k] == 0 ? 1 : side_[k], row, s);
+      for (int j = 0; j < k; ++j) y -= L(k, j) * work_[j];
+      work_[k] = y;  // y = L^-1 r
+    }
+    for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
+    if (m >= rows.vars() || !(pivot > SolverTolerances<S>::pivot * nrm)) {
+      // ray = -G^-1 r = -L^-T D^-1 y
+      for (int k = m - 1; k >= 0; --k) {
+        S z = work_[k] / d_[k];
+        for (int i = k + 1; i < m; ++i) z -= L(i, k) * ray_[i];
+        ray_[k] = z;
+      }
+      for (int k = 0; k < m; ++k) ray_[k] = -ray_[k];
+      return false;
+    }
+    if (m > 0)
+      for (int k = 0; k < m; ++k) L(m, k) = work_[k] / d_[k];
+    d_[m] = pivot;
+    row_[m] = row;
+    side_[m] = static_cast<std::int8_t>(side);
+    lambda_[m] = 0;
+    in_set_[row] = static_cast<std::uint8_t>(in_set_[row] | (side == 0 ? (kUpper | kLower) : flag_of(side)));
+    num_active_ = m + 1;
+    return true;
+  }
+
+  // Remove W member k: a rank-one update of the trailing factor, then close the gap.
+  void remove(int k) {
+    const int m = num_active_;
+    in_set_[row_[k]] &= static_cast<std::uint8_t>(side_[k] == 0 ? 0 : ~flag_of(side_[k]));
+    S a = d_[k];
+    for (int i = k + 1; i < m; ++i) work_[i] = L(i, k);
+    for (int j = k + 1; j < m; ++j) {
+      const S p = work_[j];
+      const S dj = d_[j] + a * p * p;
+      const S b = p * a / dj;
+      a = d_[j] * a / dj;
+      d_[j] = dj;
+      for (int i = j + 1; i < m; ++i) {
+        work_[i] -= p * L(i, j);
+        L(i, j) += b * work_[i];
+      }
+    }
+    for (int i = k + 1; i < m; ++i) {
+      for (int j = 0; j < k; ++j) L(i - 1, j) = L(i, j);
+      for (int j = k + 1; j < i; ++j) L(i - 1, j - 1) = L(i, j);
+      d_[i - 1] = d_[i];
+      row_[i - 1] = row_[i];
+      side_[i - 1] = side_[i];
+      lambda_[i - 1] = lambda_[i];
+    }
+    num_active_ = m - 1;
+  }
+
+  // Factorise the Gram matrix of W from scratch (after a failed residual check).
+  void refactor(const Rows& rows) {
+    const int m = num_active_;
+    int row[kMaxActive];
+    std::int8_t side[kMaxActive];
+    S lam[kMaxActive];
+    for (int k = 0; k < m; ++k) row[k] = row_[k], side[k] = side_[k], lam[k] = lambda_[k];
+    reset();
+    for (int k = 0; k < m; ++k)
+      if (append(rows, row[k], side[k])) lambda_[num_active_ - 1] = lam[k];
+  }
+
+  // lambda* = -(E_W E_W')^-1 d_W
+  void solve_kkt(const S* lo, const S* hi) {
+    const int m = num_active_;
+    for (int k = 0; k < m; ++k) {
+      S z = -bound_of(side_[k], lo[row_[k]], hi[row_[k]]);
+      for (int j = 0; j < k; ++j) z -= L(k, j) * work_[j];
+      work_[k] = z;
+    }
+    for (int k = m - 1; k >= 0; --k) {
+      S z = work_[k] / d_[k];
+      for (int i = k + 1; i < m; ++i) z -= L(i, k) * lambda_star_[i];
+      lambda_star_[k] = z;
+    }
+  }
+
+  void primal_from_multipliers(const Rows& rows) {
+    for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;
+    for (int k = 0; k < num_active_; ++k)
+      rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
+  }
+
+  // The most violated bound outside W (side 0: none beyond tolerance). Ties: lowest row.
+  void most_violated(const Rows& rows, const S* lo, const S* hi, int& row, int& side) const {
+    S worst = 0;
+    side = 0;
+    for (int i = 0; i < rows.rows(); ++i) {
+      const bool up = std::isfinite(hi[i]) && !(in_set_[i] & kUpper);
+      const bool dn = std::isfinite(lo[i]) && !(in_set_[i] & kLower);
+      if (!up && !dn) continue;
+      if (up) {
+        const S v = rows.dot(i, 1, u_) - hi[i];
+        if (v > tol(hi[i]) && v > worst) worst = v, row = i, side = 1;
+      }
+      if (dn) {
+        const S v = rows.dot(i, -1, u_) + lo[i];
+        if (v > tol(lo[i]) && v > worst) worst = v, row = i, side = -1;
+      }
+    }
+  }
+
+  // Before reporting optimal: finite, W rows hold with equality, multipliers have their signs.
+  bool residual_ok(const Rows& rows, const S* lo, const S* hi) const {
+    for (int j = 0; j < rows.vars(); ++j)
+      if (!std::isfinite(u_[j])) return false;
+    for (int k = 0; k < num_active_; ++k) {
+      const int s = side_[k] == 0 ? 1 : side_[k];
+      const S b = bound_of(s, lo[row_[k]], hi[row_[k]]);
+      if (std::fabs(rows.dot(row_[k], s, u_) - b) > 100 * tol(b)) return false;
+      if (side_[k] != 0 && lambda_[k] < 0) return false;
+    }
+    return true;
+  }
+
+  int max_iterations_ = 1000;
+  int iterations_ = 0;
+  int num_active_ = 0;
+  int row_[kMaxActive];
+  std::int8_t side_[kMaxActive];  // +1 upper, -1 lower, 0 equality (free multiplier)
+  S lambda_[kMaxActive];
+  S lambda_star_[kMaxActive];
+  S ray_[kMaxActive];
+  S work_[kMaxActive];
+  S d_[kMaxActive];
+  S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
+  S u_[kMaxVars];
+  std::uint8_t in_set_[kMaxRows];
+};
+
+}  // namespace mpc3

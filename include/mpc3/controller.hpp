@@ -1,0 +1,139 @@
+// The MPC^3 controller: Integral Chebyshev Collocation of a Q-axis double integrator over the
+// horizon dt, one small dense QP (size independent of dt) solved by the warm-started active-set
+// solver every step.
+//
+//   mpc3::Controller<3, 3> c(options);          // configure: builds constants, factorises
+//   auto r = c.step(x, v, x_target, v_target);  // r.status, r.control (physical), r.iterations
+//   c.plan().position(t);                       // the planned trajectory, t in [0, dt]
+//
+// step() does no allocation and no set-up work: it maps the state to the linear term and bounds,
+// solves, and recovers the plan. A call with invalid data changes nothing; a solver failure returns
+// zero control, keeps the previous plan, and forgets the warm start.
+#pragma once
+
+#include "block_qp.hpp"
+#include "icc_transcription.hpp"
+#include "options.hpp"
+#include "plan.hpp"
+#include "status.hpp"
+
+namespace mpc3 {
+
+template <typename Scalar, int Q>
+struct StepResult {
+  Status status = Status::kInvalidData;
+  Eigen::Matrix<Scalar, Q, 1> control = Eigen::Matrix<Scalar, Q, 1>::Zero();
+  int iterations = 0;
+};
+
+template <typename Scalar, int Q>
+bool all_finite(const Eigen::Matrix<Scalar, Q, 1>& v) {
+  for (int i = 0; i < Q; ++i)
+    if (!std::isfinite(v(i))) return false;
+  return true;
+}
+
+template <int N, int Q, typename Scalar = double>
+class Controller {
+ public:
+  static_assert(Q >= 1, "at least one axis");
+  using Transcription = IccTranscription<N>;
+  static constexpr int kCoeffs = N + 1;
+  static constexpr int kRowsPerAxis = Transcription::kRowsPerAxis;
+  static constexpr int kVariables = kCoeffs * Q + 1;
+  static constexpr int kRows = kRowsPerAxis * Q;
+  using Axes = Eigen::Matrix<Scalar, Q, 1>;
+  using Opts = Options<Q, Scalar>;
+  using Result = StepResult<Scalar, Q>;
+
+  // Configured with the default options; call configure() for yours and check its status.
+  Controller() { configure(Opts()); }
+
+  // Rebuild the constants for new options. Invalid options (or weights that leave the cost not
+  // strictly convex) return kInvalidData and change nothing. Forgets the warm start.
+  Status configure(const Opts& o) {
+    if (!o.valid()) return Status::kInvalidData;
+    const typename Transcription::Ops ops;
+    typename Transcription::Axis axes[Q];
+    for (int a = 0; a < Q; ++a) {
+      axes[a] = Transcription::axis(ops, o, a);
+      if (!Qp::axis_ok(axes[a])) return Status::kInvalidData;
+    }
+    const auto rows = Transcription::rows(ops, double(o.horizon) / 2, o.units);
+    for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight));
+    qp_.solver().set_max_iterations(o.max_iterations);
+    qp_.solver().reset();
+    options_ = o;
+    plan_ = Plan<N, Q, Scalar>();
+    plan_.half_horizon = o.horizon / 2;
+    return Status::kOptimal;
+  }
+
+  Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
+              const Axes& target_velocity = Axes::Zero()) {
+    Result r;
+    if (!all_finite(position) || !all_finite(velocity) || !all_finite(target_position) ||
+        !all_finite(target_velocity))
+      return r;
+    if (!options_.warm_start) qp_.solver().reset();
+    Eigen::Matrix<Scalar, 3, Q> z;
+    z.row(0) = (position - target_position).transpose();
+    z.row(1) = velocity.transpose();
+    z.row(2) = target_velocity.transpose();
+    Eigen::Matrix<Scalar, kCoeffs, Q> alpha;
+    Scalar slack;
+    r.status = qp_.solve(z, alpha, slack);
+    r.iterations = qp_.solver().iterations();
+    if (r.status != Status::kOptimal) return r;
+    plan_.alpha = alpha;
+    plan_.slack = slack;
+    plan_.x0 = position;
+    plan_.v0 = velocity;
+    plan_.valid = true;
+    z_ = z;
+    const Scalar h2 = plan_.half_horizon * plan_.half_horizon;
+    for (int a = 0; a < Q; ++a) r.control(a) = start_.dot(alpha.col(a)) / h2;
+    return r;
+  }
+
+  // Forget the warm start.
+  void reset() { qp_.solver().reset(); }
+
+  const Plan<N, Q, Scalar>& plan() const { return plan_; }
+  const Opts& options() const { return options_; }
+
+  // The cost integral of the last plan without the slack penalty (0 before the first success).
+  Scalar plan_cost() const { return plan_.valid ? qp_.cost(z_, plan_.alpha) : Scalar(0); }
+
+  // The QP the next step would solve for this state (dense, in double, for inspection and tests).
+  void assemble(const Axes& position, const Axes& velocity, const Axes& target_position,
+                const Axes& target_velocity, double* H, double* f, double* A, double* lo,
+                double* hi, double* constant) const {
+    const typename Transcription::Ops ops;
+    typename Transcription::Axis axes[Q];
+    for (int a = 0; a < Q; ++a) axes[a] = Transcription::axis(ops, options_, a);
+    Eigen::Matrix<double, 3, Q> z;
+    z.row(0) = (position - target_position).transpose().template cast<double>();
+    z.row(1) = velocity.transpose().template cast<double>();
+    z.row(2) = target_velocity.transpose().template cast<double>();
+    assemble_dense<kCoeffs, kRowsPerAxis, Q>(
+        axes, Transcription::rows(ops, double(options_.horizon) / 2, options_.units),
+        double(options_.slack_weight), z, H, f, A, lo, hi, constant);
+  }
+
+ private:
+  using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar>;
+  static Eigen::Matrix<Scalar, 1, kCoeffs> start_row() {
+    Eigen::Matrix<Scalar, 1, kCoeffs> t;
+    for (int j = 0; j < kCoeffs; ++j) t(j) = (j % 2 == 0) ? Scalar(1) : Scalar(-1);
+    return t;
+  }
+
+  Qp qp_;
+  Opts options_;
+  Plan<N, Q, Scalar> plan_;
+  Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
+  const Eigen::Matrix<Scalar, 1, kCoeffs> start_ = start_row();  // T(-1)
+};
+
+}  // namespace mpc3

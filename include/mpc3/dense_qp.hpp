@@ -1,0 +1,136 @@
+// The active-set solver on a general dense QP with runtime sizes inside static storage:
+//     min 0.5 x'Hx + f'x   s.t.   lo <= A x <= hi,
+// H = L L' factorised once by setup(); per solve only f and the bounds change. Capacity is a
+// template parameter (MaxVars, MaxRows); nothing is allocated.
+#pragma once
+
+#include <cmath>
+
+#include "active_set.hpp"
+#include "cholesky.hpp"
+
+namespace mpc3 {
+
+// Rows provider over a dense transformed row matrix M = A L^-T (row-major); both sides of a row
+// are the same row.
+template <int MaxVars, int MaxRows, typename S>
+class DenseRows {
+ public:
+  using Scalar = S;
+  static constexpr int kMaxVars = MaxVars;
+  static constexpr int kMaxRows = MaxRows;
+
+  int rows() const { return rows_; }
+  int vars() const { return vars_; }
+  S* row(int i) { return m_ + i * MaxVars; }
+  const S* row(int i) const { return m_ + i * MaxVars; }
+  void resize(int vars, int rows) { vars_ = vars, rows_ = rows; }
+
+  bool sides_differ(int) const { return false; }
+  S dot(int i, int side, const S* u) const {
+    const S* r = row(i);
+    S s = 0;
+    for (int j = 0; j < vars_; ++j) s += r[j] * u[j];
+    return side < 0 ? -s : s;
+  }
+  void axpy(int i, int side, S c, S* u) const {
+    const S* r = row(i);
+    if (side < 0) c = -c;
+    for (int j = 0; j < vars_; ++j) u[j] += c * r[j];
+  }
+  S inner(int i, int si, int j, int sj) const {
+    const S *a = row(i), *b = row(j);
+    S s = 0;
+    for (int k = 0; k < vars_; ++k) s += a[k] * b[k];
+    return si * sj < 0 ? -s : s;
+  }
+
+ private:
+  int vars_ = 0, rows_ = 0;
+  S m_[MaxRows * MaxVars];
+};
+
+template <int MaxVars, int MaxRows, typename S = double>
+class DenseQp {
+ public:
+  static constexpr int kMaxVars = MaxVars;
+  static constexpr int kMaxRows = MaxRows;
+
+  int vars() const { return vars_; }
+  int rows() const { return rows_; }
+  int iterations() const { return solver_.iterations(); }
+  void reset() { solver_.reset(); }
+  void set_max_iterations(int n) { solver_.set_max_iterations(n); }
+
+  // H: vars x vars symmetric positive definite, A: rows x vars, both row-major. On failure
+  // (sizes, non-finite entries, asymmetry, not positive definite) nothing changes.
+  Status setup(int vars, int rows, const S* H, const S* A) {
+    if (vars < 1 || vars > MaxVars || rows < 0 || rows > MaxRows || !H || (rows > 0 && !A))
+      return Status::kInvalidData;
+    S scale = 0;
+    for (int i = 0; i < vars * vars; ++i) {
+      if (!std::isfinite(H[i])) return Status::kInvalidData;
+      scale = std::fmax(scale, std::fabs(H[i]));
+    }
+    for (int i = 0; i < rows * vars; ++i)
+      if (!std::isfinite(A[i])) return Status::kInvalidData;
+    for (int i = 0; i < vars; ++i)
+      for (int j = 0; j < i; ++j)
+        if (std::fabs(H[i * vars + j] - H[j * vars + i]) > 1e3 * eps() * scale)
+          return Status::kInvalidData;
+    for (int i = 0; i < vars; ++i)
+      for (int j = 0; j < vars; ++j) work_l_[i * MaxVars + j] = H[i * vars + j];
+    if (!cholesky_in_place(work_l_, vars, MaxVars, 1e2 * eps())) return Status::kInvalidData;
+    for (int i = 0; i < vars * MaxVars; ++i) l_[i] = work_l_[i];
+    vars_ = vars, rows_ = rows;
+    rows_m_.resize(vars, rows);
+    for (int i = 0; i < rows; ++i) {  // M row i = L^-1 a_i
+      S* m = rows_m_.row(i);
+      for (int j = 0; j < vars; ++j) m[j] = A[i * vars + j];
+      lower_solve(l_, vars, MaxVars, m);
+    }
+    solver_.reset();
+    return Status::kOptimal;
+  }
+
+  // x (vars) and, if not null, multipliers lambda (rows): H x + f + A'lambda = 0, lambda_i > 0 at
+  // an upper bound and < 0 at a lower one. Bad bounds (NaN, lo > hi, lo = +inf, hi = -inf) or a
+  // non-finite f give kInvalidData and change nothing.
+  Status solve(const S* f, const S* lo, const S* hi, S* x, S* lambda = nullptr) {
+    if (vars_ == 0 || !f || !x || (rows_ > 0 && (!lo || !hi))) return Status::kInvalidData;
+    for (int j = 0; j < vars_; ++j)
+      if (!std::isfinite(f[j])) return Status::kInvalidData;
+    for (int i = 0; i < rows_; ++i)
+      if (std::isnan(lo[i]) || std::isnan(hi[i]) || lo[i] > hi[i] || lo[i] == inf() ||
+          hi[i] == -inf())
+        return Status::kInvalidData;
+    for (int j = 0; j < vars_; ++j) v_[j] = f[j];
+    lower_solve(l_, vars_, MaxVars, v_);  // v = L^-1 f
+    for (int i = 0; i < rows_; ++i) {     // d = b + M v
+      const S mv = rows_m_.dot(i, 1, v_);
+      lo_[i] = lo[i] + mv;
+      hi_[i] = hi[i] + mv;
+    }
+    const Status s = solver_.solve(rows_m_, lo_, hi_);
+    if (s != Status::kOptimal) return s;
+    const S* u = solver_.u();
+    for (int j = 0; j < vars_; ++j) x[j] = u[j] - v_[j];
+    lower_transpose_solve(l_, vars_, MaxVars, x);  // x = L^-T (u - v)
+    if (lambda) solver_.multipliers(rows_, lambda);
+    return s;
+  }
+
+ private:
+  static constexpr S eps() { return std::numeric_limits<S>::epsilon(); }
+  static constexpr S inf() { return std::numeric_limits<S>::infinity(); }
+
+  int vars_ = 0, rows_ = 0;
+  S l_[MaxVars * MaxVars];
+  S work_l_[MaxVars * MaxVars];
+  S v_[MaxVars];
+  S lo_[MaxRows > 0 ? MaxRows : 1], hi_[MaxRows > 0 ? MaxRows : 1];
+  DenseRows<MaxVars, MaxRows, S> rows_m_;
+  ActiveSetSolver<DenseRows<MaxVars, MaxRows, S>> solver_;
+};
+
+}  // namespace mpc3

@@ -1,0 +1,123 @@
+// Integral Chebyshev Collocation transcription of one axis of the MPC problem (paper Sec. II,
+// settled in DESIGN.md section 2) into the block QP of block_qp.hpp.
+//
+// Cost J = int_{t0}^{t0+dt} Wu u^2 + Wx (x - xt)^2 + Wv (v - vt)^2 dt
+//        = h int_{-1}^{1} Wu_tau x''^2 + Wx (x - xt)^2 + Wv_tau (x' - x't)^2 dtau,   h = dt/2,
+// with Wu_tau = Wu/h^4, Wv_tau = Wv/h^2 (physical units) or the weights as given (tau units).
+// In Chebyshev coefficients x - xt = P_x alpha + C_z z, x' - x't = P_v alpha + D_z z with
+// z = (x0 - xt, v0, vt), so with the integral form K (exact or Fejer):
+//   H = 2h (Wu_tau P_u'K P_u + Wx P_x'K P_x + Wv_tau P_v'K P_v),
+//   F = 2h (Wx P_x'K C_z + Wv_tau P_v'K D_z),   constant = h z'(Wx C_z'K C_z + Wv_tau D_z'K D_z) z.
+//
+// Rows of each axis (RB = 2N + 3): control at the N+1 nodes, control at tau = -1 (bounds +-inf
+// unless ConstraintPoints::kNodesAndStart), velocity at the N+1 nodes. (The velocity at tau = -1
+// is the measured v0, not a decision, so it gets no row.) Physical units: the rows read u and v;
+// tau units: h^2 u and h v, as in the paper.
+#pragma once
+
+#include "block_qp.hpp"
+#include "chebyshev.hpp"
+#include "options.hpp"
+
+namespace mpc3 {
+
+template <int N>
+struct IccTranscription {
+  static constexpr int kCoeffs = N + 1;
+  static constexpr int kRowsPerAxis = 2 * N + 3;
+  static constexpr int kStartRow = N + 1;      // control at tau = -1
+  static constexpr int kVelocityRow0 = N + 2;  // first velocity row
+  using Ops = ChebyshevOperators<N, double>;
+  using Axis = AxisProblem<kCoeffs, kRowsPerAxis>;
+  using RowMatrix = Eigen::Matrix<double, kRowsPerAxis, kCoeffs, Eigen::RowMajor>;
+
+  static RowMatrix rows(const Ops& ops, double h, Units units) {
+    const double su = units == Units::kPhysical ? 1 / (h * h) : 1;
+    const double sv = units == Units::kPhysical ? 1 / h : 1;
+    RowMatrix c;
+    c.template topRows<kCoeffs>() = su * ops.T;
+    c.row(kStartRow) = su * ops.T_start;
+    c.template bottomRows<kCoeffs>() = sv * ops.beta;
+    return c;
+  }
+
+  template <int Q, typename S>
+  static Axis axis(const Ops& ops, const Options<Q, S>& o, int a) {
+    const double h = double(o.horizon) / 2;
+    const bool phys = o.units == Units::kPhysical;
+    const double wu = phys ? double(o.control_weight(a)) / (h * h * h * h) : double(o.control_weight(a));
+    const double wx = double(o.position_weight(a));
+    const double wv = phys ? double(o.velocity_weight(a)) / (h * h) : double(o.velocity_weight(a));
+    const typename Ops::SeriesForm& K = o.quadrature == Quadrature::kExact ? ops.exact_form : ops.fejer_form;
+    const auto& Pu = ops.control_series;
+    const auto& Pv = ops.velocity_series;
+    const auto& Px = ops.position_series;
+
+    Eigen::Matrix<double, Ops::kSeries, 3> Cz = Eigen::Matrix<double, Ops::kSeries, 3>::Zero(), Dz = Cz;
+    Cz(0, 0) = 1;                 // x(-1) - xt
+    Cz(0, 1) = h, Cz(1, 1) = h;   // x'(-1) (tau + 1)
+    Dz(0, 1) = h, Dz(0, 2) = -h;  // x'(-1) - x't
+
+    Axis p;
+    p.H = 2 * h * (wu * Pu.transpose().lazyProduct(K).lazyProduct(Pu) +
+                   wx * Px.transpose().lazyProduct(K).lazyProduct(Px) +
+                   wv * Pv.transpose().lazyProduct(K).lazyProduct(Pv));
+    p.F = 2 * h * (wx * Px.transpose().lazyProduct(K).lazyProduct(Cz) +
+                   wv * Pv.transpose().lazyProduct(K).lazyProduct(Dz));
+    p.cost0 = h * (wx * Cz.transpose().lazyProduct(K).lazyProduct(Cz) +
+                   wv * Dz.transpose().lazyProduct(K).lazyProduct(Dz));
+
+    const double su = phys ? 1 : h * h, sv = phys ? 1 : h;
+    const double inf = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < kRowsPerAxis; ++r) {
+      const bool vel = r >= kVelocityRow0;
+      const double lo = vel ? double(o.v_min(a)) : double(o.u_min(a));
+      const double hi = vel ? double(o.v_max(a)) : double(o.u_max(a));
+      p.lo(r) = (vel ? sv : su) * lo;
+      p.hi(r) = (vel ? sv : su) * hi;
+      p.v0_shift(r) = vel ? -sv : 0;  // velocity rows bound beta alpha by v_max - v0
+      p.softness(r) = vel ? double(o.v_softness(a)) : double(o.u_softness(a));
+    }
+    if (o.constraint_points == ConstraintPoints::kNodes) p.lo(kStartRow) = -inf, p.hi(kStartRow) = inf;
+    return p;
+  }
+};
+
+// Writes the dense QP of block_qp.hpp's shape for z (3 x Q), variable order [axis 1, ..., axis Q,
+// slack], rows grouped by axis: H (nv x nv), f (nv), A (nr x nv), lo, hi (nr), constant; row-major,
+// any output may be null. Shared by the controller and the baseline for inspection and tests.
+template <int NB, int RB, int Q, typename Axis, typename RowMatrix, typename Z>
+void assemble_dense(const Axis* axes, const RowMatrix& C, double rho, const Z& z, double* H,
+                    double* f, double* A, double* lo, double* hi, double* constant) {
+  const int nv = NB * Q + 1, slack = NB * Q;
+  if (H) {
+    for (int i = 0; i < nv * nv; ++i) H[i] = 0;
+    for (int a = 0; a < Q; ++a)
+      for (int i = 0; i < NB; ++i)
+        for (int j = 0; j < NB; ++j) H[(a * NB + i) * nv + a * NB + j] = axes[a].H(i, j);
+    H[slack * nv + slack] = rho;
+  }
+  double c0 = 0;
+  for (int a = 0; a < Q; ++a) {
+    const Eigen::Vector3d za(double(z(0, a)), double(z(1, a)), double(z(2, a)));
+    c0 += za.dot(axes[a].cost0 * za);
+    if (f) {
+      const Eigen::Matrix<double, NB, 1> fa = axes[a].F * za;
+      for (int i = 0; i < NB; ++i) f[a * NB + i] = fa(i);
+    }
+    for (int r = 0; r < RB; ++r) {
+      const int row = a * RB + r;
+      if (A) {
+        for (int j = 0; j < nv; ++j) A[row * nv + j] = 0;
+        for (int j = 0; j < NB; ++j) A[row * nv + a * NB + j] = C(r, j);
+        A[row * nv + slack] = -axes[a].softness(r);  // softness column; the lower side reads +s
+      }
+      if (lo) lo[row] = axes[a].lo(r) + axes[a].v0_shift(r) * za(1);
+      if (hi) hi[row] = axes[a].hi(r) + axes[a].v0_shift(r) * za(1);
+    }
+  }
+  if (f) f[slack] = 0;
+  if (constant) *constant = c0;
+}
+
+}  // namespace mpc3

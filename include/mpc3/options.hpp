@@ -1,0 +1,74 @@
+// Options of the Chebyshev controller and the discrete baseline, and their validation.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+
+namespace mpc3 {
+
+enum class Quadrature : int {
+  kExact = 0,  // the quadratic cost integrated exactly (closed-form Chebyshev products)
+  kFejer = 1,  // the paper's node quadrature (Fejer's first rule): converges only algebraically
+};
+enum class Units : int {
+  kPhysical = 0,  // weights and softness act on physical u [m/s^2] and v [m/s]
+  kTau = 1,       // the paper's tau-domain values u_tau = h^2 u, x' = h v (same only for dt = 2)
+};
+enum class ConstraintPoints : int {
+  kNodesAndStart = 0,  // control limits also at tau = -1, the control that is applied
+  kNodes = 1,          // the paper's Chebyshev-Gauss nodes only
+};
+
+template <int Q, typename Scalar = double>
+struct Options {
+  using Axes = Eigen::Matrix<Scalar, Q, 1>;
+  static constexpr Scalar inf() { return std::numeric_limits<Scalar>::infinity(); }
+
+  Scalar horizon = 1;                       // prediction horizon dt [s]
+  Axes control_weight = Axes::Ones();       // Wu
+  Axes position_weight = Axes::Ones();      // Wx
+  Axes velocity_weight = Axes::Zero();      // Wv
+  Axes u_min = Axes::Constant(-inf()), u_max = Axes::Constant(inf());
+  Axes v_min = Axes::Constant(-inf()), v_max = Axes::Constant(inf());
+  Axes u_softness = Axes::Zero();           // 0: hard
+  Axes v_softness = Axes::Zero();
+  Scalar slack_weight = 1e4;                // rho
+  Quadrature quadrature = Quadrature::kExact;
+  Units units = Units::kPhysical;
+  ConstraintPoints constraint_points = ConstraintPoints::kNodesAndStart;
+  bool warm_start = true;
+  int max_iterations = 1000;
+
+  // The paper's literal formulation (to reproduce it; the defaults are better, see README).
+  static Options paper() {
+    Options o;
+    o.quadrature = Quadrature::kFejer;
+    o.units = Units::kTau;
+    o.constraint_points = ConstraintPoints::kNodes;
+    return o;
+  }
+
+  // Every field finite where it must be, in range, and min <= max. (Infinite limits are allowed;
+  // a limit of -inf as a maximum or +inf as a minimum is not.)
+  bool valid() const {
+    if (!(std::isfinite(horizon) && horizon > 0)) return false;
+    if (!(std::isfinite(slack_weight) && slack_weight > 0) || max_iterations <= 0) return false;
+    for (int a = 0; a < Q; ++a) {
+      const Scalar w[5] = {control_weight(a), position_weight(a), velocity_weight(a),
+                           u_softness(a), v_softness(a)};
+      for (Scalar x : w)
+        if (!(std::isfinite(x) && x >= 0)) return false;
+      if (!limit_ok(u_min(a), u_max(a)) || !limit_ok(v_min(a), v_max(a))) return false;
+    }
+    const int qd = static_cast<int>(quadrature), un = static_cast<int>(units),
+              cp = static_cast<int>(constraint_points);
+    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1;
+  }
+
+  static bool limit_ok(Scalar lo, Scalar hi) {
+    return !std::isnan(lo) && !std::isnan(hi) && lo <= hi && lo != inf() && hi != -inf();
+  }
+};
+
+}  // namespace mpc3

@@ -1,0 +1,168 @@
+/*
+ * mpc3.h - the C API of mpc3 (Model Predictive Control via Chebyshev Collocation).
+ *
+ * Opaque handles, status codes, plain C types only. Every size (n = Chebyshev order, q = number of
+ * axes, P = samples of the discrete baseline) is checked against the sizes compiled into the library;
+ * `mpc3_*_supported` tells which are. Arrays are row-major; per-axis arrays have q entries; a plan
+ * matrix is axis-major: entry (axis a, coefficient j) is at a*(n+1) + j.
+ *
+ * Every function that can fail returns an mpc3_status. A call that returns MPC3_INVALID_DATA,
+ * MPC3_NULL_ARGUMENT or MPC3_UNSUPPORTED_SIZE has changed nothing. A solver failure (infeasible,
+ * iteration limit, stalled, numerical) forgets the warm start, so the next call starts cold.
+ *
+ * Memory: the create functions allocate the handle once (malloc); configure, step and solve never
+ * allocate.
+ *
+ * The declarations between the CDEF markers are plain C so that cffi can parse them as they are.
+ */
+#ifndef MPC3_H
+#define MPC3_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(_WIN32)
+#define MPC3_API __declspec(dllexport)
+#else
+#define MPC3_API __attribute__((visibility("default")))
+#endif
+
+/* MPC3_CDEF_BEGIN */
+typedef enum mpc3_status {
+  MPC3_OPTIMAL = 0,           /* solved; the result satisfies the residual check */
+  MPC3_INFEASIBLE = 1,        /* the hard constraints cannot all hold (dual ray found) */
+  MPC3_ITERATION_LIMIT = 2,   /* max_iterations active-set changes without an optimum */
+  MPC3_STALLED = 3,           /* cycle guard: no dual progress over many degenerate steps */
+  MPC3_NUMERICAL_FAILURE = 4, /* residual check failed even after refactorising */
+  MPC3_INVALID_DATA = 5,      /* an argument is out of range or not finite: nothing changed */
+  MPC3_NULL_ARGUMENT = 6,     /* a required pointer is NULL: nothing changed */
+  MPC3_UNSUPPORTED_SIZE = 7   /* this (n, q) or (P, q) is not compiled into the library */
+} mpc3_status;
+
+enum {
+  MPC3_QUADRATURE_EXACT = 0, /* the quadratic cost integrated exactly (default) */
+  MPC3_QUADRATURE_FEJER = 1, /* the paper's node quadrature (Fejer's first rule) */
+  MPC3_UNITS_PHYSICAL = 0,   /* weights and softness in physical units (default) */
+  MPC3_UNITS_TAU = 1,        /* the paper's tau-domain weights and softness */
+  MPC3_POINTS_NODES_AND_START = 0, /* control limits at the nodes and at tau = -1 (default) */
+  MPC3_POINTS_NODES = 1            /* the paper's node-only constraint points */
+};
+
+/* Options shared by the Chebyshev controller and the discrete baseline. A NULL array takes its
+ * default for every axis. Limits may be +-INFINITY (no limit); softness 0 makes a limit hard. */
+typedef struct mpc3_options {
+  double horizon;                 /* prediction horizon dt [s], > 0 (discrete: P samples of dt/P) */
+  const double *control_weight;   /* Wu >= 0, default 1 */
+  const double *position_weight;  /* Wx >= 0, default 1 */
+  const double *velocity_weight;  /* Wv >= 0, default 0 */
+  const double *u_min, *u_max;    /* control limits, default -inf / +inf */
+  const double *v_min, *v_max;    /* velocity limits, default -inf / +inf */
+  const double *u_softness;       /* >= 0, default 0 (hard) */
+  const double *v_softness;       /* >= 0, default 0 (hard) */
+  double slack_weight;            /* rho > 0, weight of the shared slack, default 1e4 */
+  int quadrature;                 /* MPC3_QUADRATURE_*, controller only */
+  int units;                      /* MPC3_UNITS_*, controller only */
+  int constraint_points;          /* MPC3_POINTS_*, controller only */
+  int warm_start;                 /* nonzero (default): start from the previous working set */
+  int max_iterations;             /* > 0, active-set changes per solve, default 1000 */
+} mpc3_options;
+
+/* Fills the defaults above; horizon = 1. */
+MPC3_API void mpc3_options_default(mpc3_options *options);
+/* The paper's literal formulation: Fejer quadrature, tau units, node-only points. */
+MPC3_API void mpc3_options_paper(mpc3_options *options);
+
+/* A short English name of a status, never NULL. */
+MPC3_API const char *mpc3_status_name(int status);
+
+/* ---- Chebyshev / ICC operators (n = 1..16) --------------------------------------------------
+ * nodes: n+1; T, beta, gamma: (n+1)x(n+1), row k = the operator at node k; T_start, beta_start,
+ * gamma_start: n+1 (at tau = -1); weights: n+1 (Fejer's first rule). Any output may be NULL. */
+MPC3_API int mpc3_operators_supported(int n);
+MPC3_API mpc3_status mpc3_operators(int n, double *nodes, double *T, double *T_start,
+                                    double *beta, double *gamma, double *weights);
+
+/* ---- the MPC^3 controller --------------------------------------------------------------- */
+typedef struct mpc3_controller mpc3_controller;
+
+MPC3_API int mpc3_controller_supported(int n, int q);
+/* Writes the compiled (n, q) pairs, up to capacity of them; returns how many there are. */
+MPC3_API int mpc3_controller_sizes(int *n_out, int *q_out, int capacity);
+MPC3_API mpc3_status mpc3_controller_create(int n, int q, const mpc3_options *options,
+                                            mpc3_controller **out);
+MPC3_API void mpc3_controller_destroy(mpc3_controller *controller);
+/* Rebuilds the constants for new options (never on the hot path). On failure nothing changes. */
+MPC3_API mpc3_status mpc3_controller_configure(mpc3_controller *controller,
+                                               const mpc3_options *options);
+/* Forgets the warm start. */
+MPC3_API void mpc3_controller_reset(mpc3_controller *controller);
+/* One control step: state and target per axis (q each). control_out (q) receives the applied
+ * control u(t0) in physical units (zero on a solver failure); iterations_out may be NULL. */
+MPC3_API mpc3_status mpc3_controller_step(mpc3_controller *controller, const double *position,
+                                          const double *velocity, const double *target_position,
+                                          const double *target_velocity, double *control_out,
+                                          int *iterations_out);
+/* The last successful plan: alpha (q*(n+1), axis-major, tau-domain x'' coefficients) and slack. */
+MPC3_API mpc3_status mpc3_controller_plan(const mpc3_controller *controller, double *alpha_out,
+                                          double *slack_out);
+/* The last plan at time t in [0, horizon] after the step: q entries each, any may be NULL. */
+MPC3_API mpc3_status mpc3_controller_evaluate(const mpc3_controller *controller, double t,
+                                              double *position_out, double *velocity_out,
+                                              double *control_out);
+/* The cost integral of the last plan (without the slack penalty), in the configured units. */
+MPC3_API mpc3_status mpc3_controller_plan_cost(const mpc3_controller *controller, double *cost_out);
+/* Sizes of the assembled QP: variables q(n+1)+1, two-sided rows. */
+MPC3_API int mpc3_controller_num_variables(const mpc3_controller *controller);
+MPC3_API int mpc3_controller_num_rows(const mpc3_controller *controller);
+/* The QP the next step would solve for this state and target, in variable order
+ * [alpha axis 1, ..., alpha axis q, slack]: 0.5 x'Hx + f'x + constant, lo <= A x <= hi.
+ * H: nv*nv, f: nv, A: rows*nv, lo/hi: rows, constant: 1; any output may be NULL. */
+MPC3_API mpc3_status mpc3_controller_qp(const mpc3_controller *controller, const double *position,
+                                        const double *velocity, const double *target_position,
+                                        const double *target_velocity, double *H, double *f,
+                                        double *A, double *lo, double *hi, double *constant);
+
+/* ---- the discrete-time baseline (condensed ZOH double integrator, P samples) ------------ */
+typedef struct mpc3_discrete mpc3_discrete;
+
+MPC3_API int mpc3_discrete_supported(int p, int q);
+MPC3_API int mpc3_discrete_sizes(int *p_out, int *q_out, int capacity);
+MPC3_API mpc3_status mpc3_discrete_create(int p, int q, const mpc3_options *options,
+                                          mpc3_discrete **out);
+MPC3_API void mpc3_discrete_destroy(mpc3_discrete *mpc);
+MPC3_API mpc3_status mpc3_discrete_configure(mpc3_discrete *mpc, const mpc3_options *options);
+MPC3_API void mpc3_discrete_reset(mpc3_discrete *mpc);
+MPC3_API mpc3_status mpc3_discrete_step(mpc3_discrete *mpc, const double *position,
+                                        const double *velocity, const double *target_position,
+                                        const double *target_velocity, double *control_out,
+                                        int *iterations_out);
+/* The last successful plan: controls (q*P, axis-major) and slack. */
+MPC3_API mpc3_status mpc3_discrete_plan(const mpc3_discrete *mpc, double *controls_out,
+                                        double *slack_out);
+
+/* ---- the dense active-set QP solver, runtime sizes up to a static capacity --------------
+ * min 0.5 x'Hx + f'x  s.t.  lo <= A x <= hi   (lo = hi: equality row; +-INFINITY: no bound).
+ * H symmetric positive definite. Multipliers: lambda_i > 0 at an upper bound, < 0 at a lower
+ * bound, and H x + f + A' lambda = 0 at the optimum. */
+typedef struct mpc3_qp mpc3_qp;
+
+MPC3_API int mpc3_qp_max_variables(void);
+MPC3_API int mpc3_qp_max_rows(void);
+MPC3_API mpc3_status mpc3_qp_create(int num_variables, int num_rows, mpc3_qp **out);
+MPC3_API void mpc3_qp_destroy(mpc3_qp *qp);
+/* Factorises H and stores A (row-major). Forgets the warm start. */
+MPC3_API mpc3_status mpc3_qp_setup(mpc3_qp *qp, const double *H, const double *A);
+MPC3_API mpc3_status mpc3_qp_set_max_iterations(mpc3_qp *qp, int max_iterations);
+MPC3_API void mpc3_qp_reset(mpc3_qp *qp);
+/* Solves for f, lo, hi; x_out: num_variables; lambda_out (num_rows) and iterations_out may be NULL.
+ * Warm-started from the previous working set unless reset. */
+MPC3_API mpc3_status mpc3_qp_solve(mpc3_qp *qp, const double *f, const double *lo, const double *hi,
+                                   double *x_out, double *lambda_out, int *iterations_out);
+/* MPC3_CDEF_END */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MPC3_H */

@@ -1,0 +1,324 @@
+// The extern "C" API (mpc3.h): argument checks, dispatch of (n, q) / (P, q) through tables of the
+// compiled sizes, and the dense QP solver at a static capacity.
+#include <cmath>
+#include <new>
+
+#include "capi_impl.hpp"
+#include "mpc3.h"
+
+namespace mpc3 {
+namespace capi {
+
+#define MPC3_CONTROLLER_SIZE(N, Q) template <> MpcBase* create_controller<N, Q>();
+#define MPC3_DISCRETE_SIZE(P, Q) template <> MpcBase* create_discrete<P, Q>();
+#include "mpc3_sizes.inc"
+#undef MPC3_CONTROLLER_SIZE
+#undef MPC3_DISCRETE_SIZE
+
+struct SizeEntry {
+  int a, q;
+  MpcBase* (*create)();
+};
+
+const SizeEntry kControllerSizes[] = {
+#define MPC3_CONTROLLER_SIZE(N, Q) {N, Q, &create_controller<N, Q>},
+#define MPC3_DISCRETE_SIZE(P, Q)
+#include "mpc3_sizes.inc"
+#undef MPC3_CONTROLLER_SIZE
+#undef MPC3_DISCRETE_SIZE
+};
+const SizeEntry kDiscreteSizes[] = {
+#define MPC3_CONTROLLER_SIZE(N, Q)
+#define MPC3_DISCRETE_SIZE(P, Q) {P, Q, &create_discrete<P, Q>},
+#include "mpc3_sizes.inc"
+#undef MPC3_CONTROLLER_SIZE
+#undef MPC3_DISCRETE_SIZE
+};
+
+template <int K>
+const SizeEntry* find(const SizeEntry (&table)[K], int a, int q) {
+  for (const SizeEntry& e : table)
+    if (e.a == a && e.q == q) return &e;
+  return nullptr;
+}
+
+template <int K>
+int list(const SizeEntry (&table)[K], int* a_out, int* q_out, int capacity) {
+  for (int i = 0; i < K && i < capacity; ++i) {
+    if (a_out) a_out[i] = table[i].a;
+    if (q_out) q_out[i] = table[i].q;
+  }
+  return K;
+}
+
+// Chebyshev operators for n = 1..16, built on demand.
+constexpr int kMaxOperatorOrder = 16;
+
+template <int N>
+void write_operators(double* nodes, double* T, double* T_start, double* beta, double* gamma,
+                     double* weights) {
+  const ChebyshevOperators<N, double> ops;
+  const int m = N + 1;
+  for (int k = 0; k < m; ++k) {
+    if (nodes) nodes[k] = ops.nodes(k);
+    if (T_start) T_start[k] = ops.T_start(k);
+    if (weights) weights[k] = ops.fejer_weights(k);
+    for (int j = 0; j < m; ++j) {
+      if (T) T[k * m + j] = ops.T(k, j);
+      if (beta) beta[k * m + j] = ops.beta(k, j);
+      if (gamma) gamma[k * m + j] = ops.gamma(k, j);
+    }
+  }
+}
+
+template <int N>
+bool operators_upto(int n, double* nodes, double* T, double* T_start, double* beta, double* gamma,
+                    double* weights) {
+  if (n == N) {
+    write_operators<N>(nodes, T, T_start, beta, gamma, weights);
+    return true;
+  }
+  if constexpr (N < kMaxOperatorOrder) {
+    return operators_upto<N + 1>(n, nodes, T, T_start, beta, gamma, weights);
+  } else {
+    return false;
+  }
+}
+
+// The dense solver's static capacity: enough for the controller QP at n = 12, q = 6
+// (79 variables, 2(n+2)q = 168 two-sided rows), inside Eigen's and a stack's comfort.
+constexpr int kQpMaxVars = 80;
+constexpr int kQpMaxRows = 200;
+using CapiQp = DenseQp<kQpMaxVars, kQpMaxRows, double>;
+
+bool finite(const double* p, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(p[i])) return false;
+  return true;
+}
+
+}  // namespace capi
+}  // namespace mpc3
+
+using mpc3::capi::MpcBase;
+
+struct mpc3_controller {
+  MpcBase* impl;
+  int n;
+};
+struct mpc3_discrete {
+  MpcBase* impl;
+  int p;
+};
+struct mpc3_qp {
+  mpc3::capi::CapiQp solver;
+  int vars, rows;
+  bool ready;
+};
+
+namespace {
+
+template <typename Handle>
+mpc3_status create(const mpc3::capi::SizeEntry* e, int a, const mpc3_options* options,
+                   Handle** out) {
+  if (!out || !options) return MPC3_NULL_ARGUMENT;
+  if (!e) return MPC3_UNSUPPORTED_SIZE;
+  MpcBase* impl = e->create();
+  if (!impl) return MPC3_NUMERICAL_FAILURE;  // out of memory
+  const mpc3_status s = impl->configure(*options);
+  if (s != MPC3_OPTIMAL) {
+    delete impl;
+    return s;
+  }
+  Handle* h = new (std::nothrow) Handle{impl, a};
+  if (!h) {
+    delete impl;
+    return MPC3_NUMERICAL_FAILURE;
+  }
+  *out = h;
+  return MPC3_OPTIMAL;
+}
+
+mpc3_status step(MpcBase* m, const double* x, const double* v, const double* xt, const double* vt,
+                 double* u, int* iterations) {
+  if (!x || !v || !xt || !u) return MPC3_NULL_ARGUMENT;
+  const int q = m->q();
+  for (int a = 0; a < q; ++a) u[a] = 0;
+  return m->step(x, v, xt, vt, u, iterations);
+}
+
+}  // namespace
+
+extern "C" {
+
+void mpc3_options_default(mpc3_options* o) {
+  if (!o) return;
+  *o = mpc3_options{};
+  o->horizon = 1;
+  o->slack_weight = 1e4;
+  o->quadrature = MPC3_QUADRATURE_EXACT;
+  o->units = MPC3_UNITS_PHYSICAL;
+  o->constraint_points = MPC3_POINTS_NODES_AND_START;
+  o->warm_start = 1;
+  o->max_iterations = 1000;
+}
+
+void mpc3_options_paper(mpc3_options* o) {
+  if (!o) return;
+  mpc3_options_default(o);
+  o->quadrature = MPC3_QUADRATURE_FEJER;
+  o->units = MPC3_UNITS_TAU;
+  o->constraint_points = MPC3_POINTS_NODES;
+}
+
+const char* mpc3_status_name(int s) {
+  switch (s) {
+    case MPC3_NULL_ARGUMENT: return "null argument";
+    case MPC3_UNSUPPORTED_SIZE: return "unsupported size";
+    default:
+      if (s >= 0 && s <= MPC3_INVALID_DATA) return mpc3::status_name(static_cast<mpc3::Status>(s));
+      return "unknown status";
+  }
+}
+
+int mpc3_operators_supported(int n) { return n >= 1 && n <= mpc3::capi::kMaxOperatorOrder; }
+
+mpc3_status mpc3_operators(int n, double* nodes, double* T, double* T_start, double* beta,
+                           double* gamma, double* weights) {
+  if (!mpc3_operators_supported(n)) return MPC3_UNSUPPORTED_SIZE;
+  mpc3::capi::operators_upto<1>(n, nodes, T, T_start, beta, gamma, weights);
+  return MPC3_OPTIMAL;
+}
+
+/* ---- controller ---- */
+
+int mpc3_controller_supported(int n, int q) {
+  return mpc3::capi::find(mpc3::capi::kControllerSizes, n, q) != nullptr;
+}
+int mpc3_controller_sizes(int* n_out, int* q_out, int capacity) {
+  return mpc3::capi::list(mpc3::capi::kControllerSizes, n_out, q_out, capacity);
+}
+mpc3_status mpc3_controller_create(int n, int q, const mpc3_options* options,
+                                   mpc3_controller** out) {
+  return create(mpc3::capi::find(mpc3::capi::kControllerSizes, n, q), n, options, out);
+}
+void mpc3_controller_destroy(mpc3_controller* c) {
+  if (!c) return;
+  delete c->impl;
+  delete c;
+}
+mpc3_status mpc3_controller_configure(mpc3_controller* c, const mpc3_options* o) {
+  if (!c || !o) return MPC3_NULL_ARGUMENT;
+  return c->impl->configure(*o);
+}
+void mpc3_controller_reset(mpc3_controller* c) {
+  if (c) c->impl->reset();
+}
+mpc3_status mpc3_controller_step(mpc3_controller* c, const double* x, const double* v,
+                                 const double* xt, const double* vt, double* u, int* iterations) {
+  if (!c) return MPC3_NULL_ARGUMENT;
+  return step(c->impl, x, v, xt, vt, u, iterations);
+}
+mpc3_status mpc3_controller_plan(const mpc3_controller* c, double* alpha, double* slack) {
+  if (!c || !alpha) return MPC3_NULL_ARGUMENT;
+  return c->impl->plan(alpha, slack);
+}
+mpc3_status mpc3_controller_evaluate(const mpc3_controller* c, double t, double* x, double* v,
+                                     double* u) {
+  if (!c) return MPC3_NULL_ARGUMENT;
+  return c->impl->evaluate(t, x, v, u);
+}
+mpc3_status mpc3_controller_plan_cost(const mpc3_controller* c, double* cost) {
+  if (!c || !cost) return MPC3_NULL_ARGUMENT;
+  return c->impl->plan_cost(cost);
+}
+int mpc3_controller_num_variables(const mpc3_controller* c) { return c ? c->impl->variables() : 0; }
+int mpc3_controller_num_rows(const mpc3_controller* c) { return c ? c->impl->rows() : 0; }
+mpc3_status mpc3_controller_qp(const mpc3_controller* c, const double* x, const double* v,
+                               const double* xt, const double* vt, double* H, double* f, double* A,
+                               double* lo, double* hi, double* constant) {
+  if (!c || !x || !v || !xt) return MPC3_NULL_ARGUMENT;
+  const int q = c->impl->q();
+  if (!mpc3::capi::finite(x, q) || !mpc3::capi::finite(v, q) || !mpc3::capi::finite(xt, q) ||
+      (vt && !mpc3::capi::finite(vt, q)))
+    return MPC3_INVALID_DATA;
+  c->impl->qp(x, v, xt, vt, H, f, A, lo, hi, constant);
+  return MPC3_OPTIMAL;
+}
+
+/* ---- discrete baseline ---- */
+
+int mpc3_discrete_supported(int p, int q) {
+  return mpc3::capi::find(mpc3::capi::kDiscreteSizes, p, q) != nullptr;
+}
+int mpc3_discrete_sizes(int* p_out, int* q_out, int capacity) {
+  return mpc3::capi::list(mpc3::capi::kDiscreteSizes, p_out, q_out, capacity);
+}
+mpc3_status mpc3_discrete_create(int p, int q, const mpc3_options* options, mpc3_discrete** out) {
+  return create(mpc3::capi::find(mpc3::capi::kDiscreteSizes, p, q), p, options, out);
+}
+void mpc3_discrete_destroy(mpc3_discrete* m) {
+  if (!m) return;
+  delete m->impl;
+  delete m;
+}
+mpc3_status mpc3_discrete_configure(mpc3_discrete* m, const mpc3_options* o) {
+  if (!m || !o) return MPC3_NULL_ARGUMENT;
+  return m->impl->configure(*o);
+}
+void mpc3_discrete_reset(mpc3_discrete* m) {
+  if (m) m->impl->reset();
+}
+mpc3_status mpc3_discrete_step(mpc3_discrete* m, const double* x, const double* v, const double* xt,
+                               const double* vt, double* u, int* iterations) {
+  if (!m) return MPC3_NULL_ARGUMENT;
+  return step(m->impl, x, v, xt, vt, u, iterations);
+}
+mpc3_status mpc3_discrete_plan(const mpc3_discrete* m, double* controls, double* slack) {
+  if (!m || !controls) return MPC3_NULL_ARGUMENT;
+  return m->impl->plan(controls, slack);
+}
+
+/* ---- dense QP ---- */
+
+int mpc3_qp_max_variables(void) { return mpc3::capi::kQpMaxVars; }
+int mpc3_qp_max_rows(void) { return mpc3::capi::kQpMaxRows; }
+
+mpc3_status mpc3_qp_create(int vars, int rows, mpc3_qp** out) {
+  if (!out) return MPC3_NULL_ARGUMENT;
+  if (vars < 1 || vars > mpc3::capi::kQpMaxVars || rows < 0 || rows > mpc3::capi::kQpMaxRows)
+    return MPC3_UNSUPPORTED_SIZE;
+  mpc3_qp* qp = new (std::nothrow) mpc3_qp();
+  if (!qp) return MPC3_NUMERICAL_FAILURE;
+  qp->vars = vars;
+  qp->rows = rows;
+  qp->ready = false;
+  *out = qp;
+  return MPC3_OPTIMAL;
+}
+void mpc3_qp_destroy(mpc3_qp* qp) { delete qp; }
+mpc3_status mpc3_qp_setup(mpc3_qp* qp, const double* H, const double* A) {
+  if (!qp || !H || (qp->rows > 0 && !A)) return MPC3_NULL_ARGUMENT;
+  const mpc3_status s = mpc3::capi::to_c(qp->solver.setup(qp->vars, qp->rows, H, A));
+  if (s == MPC3_OPTIMAL) qp->ready = true;
+  return s;
+}
+mpc3_status mpc3_qp_set_max_iterations(mpc3_qp* qp, int n) {
+  if (!qp) return MPC3_NULL_ARGUMENT;
+  if (n <= 0) return MPC3_INVALID_DATA;
+  qp->solver.set_max_iterations(n);
+  return MPC3_OPTIMAL;
+}
+void mpc3_qp_reset(mpc3_qp* qp) {
+  if (qp) qp->solver.reset();
+}
+mpc3_status mpc3_qp_solve(mpc3_qp* qp, const double* f, const double* lo, const double* hi,
+                          double* x, double* lambda, int* iterations) {
+  if (!qp || !f || !x || (qp->rows > 0 && (!lo || !hi))) return MPC3_NULL_ARGUMENT;
+  if (!qp->ready) return MPC3_INVALID_DATA;
+  const mpc3_status s = mpc3::capi::to_c(qp->solver.solve(f, lo, hi, x, lambda));
+  if (iterations) *iterations = qp->solver.iterations();
+  return s;
+}
+
+}  // extern "C"

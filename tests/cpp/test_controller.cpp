@@ -1,0 +1,240 @@
+// The Chebyshev controller: the plan obeys the dynamics and the initial conditions, the
+// unconstrained optimum is -H^-1 f, hard control limits hold at the applied control with the
+// default constraint points, no heap allocation in step(), invalid input changes nothing, warm
+// start gives the cold-start answer, float agrees with double, infeasible is reported.
+#include <mpc3/controller.hpp>
+
+#include <Eigen/Cholesky>
+#include <limits>
+
+#include "alloc_counter.hpp"
+#include "check.hpp"
+#include "random.hpp"
+
+namespace {
+
+const double inf = std::numeric_limits<double>::infinity();
+
+template <int N, int Q>
+void unconstrained_plan_is_exact(mpc3::Quadrature quad, mpc3::Units units) {
+  static mpc3::Controller<N, Q> c;
+  mpc3::Options<Q> o;
+  o.horizon = 3.7;
+  o.quadrature = quad;
+  o.units = units;
+  for (int a = 0; a < Q; ++a) {
+    o.control_weight(a) = 0.5 + a;
+    o.position_weight(a) = 2.0 / (1 + a);
+    o.velocity_weight(a) = 0.3 * a;
+  }
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(N * 10 + Q);
+  constexpr int nv = mpc3::Controller<N, Q>::kVariables;
+  constexpr int nr = mpc3::Controller<N, Q>::kRows;
+  for (int t = 0; t < 20; ++t) {
+    Eigen::Matrix<double, Q, 1> x, v, xt, vt;
+    for (int a = 0; a < Q; ++a) x(a) = rng.normal(), v(a) = rng.normal(), xt(a) = rng.normal(), vt(a) = 0.1 * rng.normal();
+    const auto r = c.step(x, v, xt, vt);
+    CHECK(r.status == mpc3::Status::kOptimal);
+    const auto& p = c.plan();
+    // initial conditions and x'' = u, by an independent quadrature of the planned control
+    const Eigen::Matrix<double, Q, 1> x0 = p.position(0), v0 = p.velocity(0), u0 = p.control(0);
+    for (int a = 0; a < Q; ++a) {
+      CHECK_NEAR(x0(a), x(a), 1e-12 * (1 + std::fabs(x(a))));
+      CHECK_NEAR(v0(a), v(a), 1e-12 * (1 + std::fabs(v(a))));
+      CHECK_NEAR(r.control(a), u0(a), 1e-12 * (1 + std::fabs(u0(a))));
+      for (double tt : {0.3, 1.9, 3.7}) {
+        const double dv = check::integrate([&](double s) { return p.control(s)(a); }, 0, tt);
+        const double dx = check::integrate([&](double s) { return p.velocity(s)(a); }, 0, tt);
+        CHECK_NEAR(p.velocity(tt)(a) - v(a), dv, 1e-12 * (1 + std::fabs(dv)));
+        CHECK_NEAR(p.position(tt)(a) - x(a), dx, 1e-12 * (1 + std::fabs(dx)));
+      }
+    }
+    // the solution equals -H^-1 f of the assembled QP
+    static double H[nv * nv], f[nv], A[nr * nv], lo[nr], hi[nr], c0;
+    c.assemble(x, v, xt, vt, H, f, A, lo, hi, &c0);
+    const Eigen::Map<const Eigen::Matrix<double, nv, nv, Eigen::RowMajor>> Hm(H);
+    const Eigen::Map<const Eigen::Matrix<double, nv, 1>> fm(f);
+    const Eigen::Matrix<double, nv, 1> sol = -Hm.llt().solve(fm);
+    double err = 0, scale = 1;
+    for (int a = 0; a < Q; ++a)
+      for (int j = 0; j <= N; ++j) {
+        err = std::fmax(err, std::fabs(sol(a * (N + 1) + j) - p.alpha(j, a)));
+        scale = std::fmax(scale, std::fabs(sol(a * (N + 1) + j)));
+      }
+    CHECK(err <= 1e-10 * scale);
+    CHECK_NEAR(c.plan_cost(), 0.5 * sol.dot(Hm * sol) + fm.dot(sol) + c0, 1e-9 * (1 + std::fabs(c0)));
+  }
+}
+
+// Worst |u(t)| / u_max - 1 over the plan on a fine grid and at t0, over random large errors.
+template <int N>
+void hard_limit(mpc3::ConstraintPoints points, double& at_start, double& between) {
+  static mpc3::Controller<N, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 10;
+  o.u_min(0) = -0.3, o.u_max(0) = 0.3;
+  o.constraint_points = points;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(7);
+  at_start = between = -1;
+  for (int t = 0; t < 300; ++t) {
+    Eigen::Matrix<double, 1, 1> x(rng.normal() * 5), v(rng.normal()), xt(0.0);
+    const auto r = c.step(x, v, xt);
+    CHECK(r.status == mpc3::Status::kOptimal);
+    at_start = std::fmax(at_start, std::fabs(r.control(0)) / 0.3 - 1);
+    for (int k = 0; k <= 2000; ++k)
+      between = std::fmax(between, std::fabs(c.plan().control(10.0 * k / 2000)(0)) / 0.3 - 1);
+  }
+}
+
+void hard_limits() {
+  double s0, b0, s1, b1;
+  hard_limit<3>(mpc3::ConstraintPoints::kNodesAndStart, s0, b0);
+  hard_limit<3>(mpc3::ConstraintPoints::kNodes, s1, b1);
+  std::printf("n=3 hard |u| <= 0.3: worst relative violation at t0 / between points:\n"
+              "  nodes + start: %+.3e / %+.3e\n  nodes only:    %+.3e / %+.3e\n", s0, b0, s1, b1);
+  CHECK(s0 <= 1e-9);  // the applied control never exceeds a hard limit
+  CHECK(s1 > 1e-3);   // the paper's node-only set lets it through (this is why it is not default)
+  hard_limit<8>(mpc3::ConstraintPoints::kNodesAndStart, s0, b0);
+  hard_limit<8>(mpc3::ConstraintPoints::kNodes, s1, b1);
+  std::printf("n=8: nodes + start: %+.3e / %+.3e, nodes only: %+.3e / %+.3e\n", s0, b0, s1, b1);
+  CHECK(s0 <= 1e-9);
+}
+
+using C33 = mpc3::Controller<3, 3>;
+C33 warm, cold, counted;
+
+mpc3::Options<3> docking_options() {
+  mpc3::Options<3> o;
+  o.horizon = 10;
+  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
+  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
+  return o;
+}
+
+// A closed loop on the double integrator: returns the largest warm/cold control difference.
+void closed_loop_warm_equals_cold_and_no_heap() {
+  mpc3::Options<3> o = docking_options();
+  CHECK(warm.configure(o) == mpc3::Status::kOptimal);
+  o.warm_start = false;
+  CHECK(cold.configure(o) == mpc3::Status::kOptimal);
+  Eigen::Vector3d x(1.0, -0.6, 0.3), v(0, 0.01, 0), target(0, 0, 0);
+  check::Random rng(11);
+  double worst = 0;
+  int warm_iterations = 0, cold_iterations = 0;
+  alloc_counter::count() = 0;
+  for (int k = 0; k < 400; ++k) {
+    alloc_counter::on() = true;
+    const auto rw = warm.step(x, v, target);
+    const auto rc = cold.step(x, v, target);
+    alloc_counter::on() = false;
+    CHECK(rw.status == mpc3::Status::kOptimal && rc.status == mpc3::Status::kOptimal);
+    worst = std::fmax(worst, (rw.control - rc.control).cwiseAbs().maxCoeff());
+    warm_iterations += rw.iterations, cold_iterations += rc.iterations;
+    const double ts = 0.5;
+    x += ts * v + 0.5 * ts * ts * rw.control;
+    v += ts * rw.control;
+    for (int a = 0; a < 3; ++a) v(a) += 1e-4 * rng.normal();
+    if (k == 200) target << 0.5, 0.5, -0.5;
+  }
+  std::printf("closed loop 400 steps: warm %d iterations, cold %d; worst control difference %.2e\n",
+              warm_iterations, cold_iterations, worst);
+  CHECK(worst < 1e-9);
+  CHECK(warm_iterations < cold_iterations);
+  CHECK(alloc_counter::count() == 0);
+  // the counter itself works
+  alloc_counter::on() = true;
+  void* p = std::malloc(16);
+  alloc_counter::on() = false;
+  std::free(p);
+  CHECK(alloc_counter::count() == 1);
+  CHECK((x - target).norm() < 0.05);  // and the loop converged
+}
+
+void invalid_input_changes_nothing() {
+  mpc3::Options<3> o = docking_options();
+  CHECK(counted.configure(o) == mpc3::Status::kOptimal);
+  Eigen::Vector3d x(1, 2, 3), v(0, 0, 0), t(0, 0, 0);
+  const auto r1 = counted.step(x, v, t);
+  const auto alpha = counted.plan().alpha;
+  Eigen::Vector3d bad = x;
+  bad(1) = std::nan("");
+  CHECK(counted.step(bad, v, t).status == mpc3::Status::kInvalidData);
+  bad(1) = inf;
+  CHECK(counted.step(x, bad, t).status == mpc3::Status::kInvalidData);
+  CHECK(counted.plan().alpha == alpha);
+  mpc3::Options<3> b = o;
+  b.horizon = -1;
+  CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
+  b = o, b.u_min(2) = 1, b.u_max(2) = 0;
+  CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
+  b = o, b.control_weight(0) = -1;
+  CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
+  b = o, b.slack_weight = 0;
+  CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
+  b = o, b.control_weight.setZero(), b.position_weight.setZero(), b.velocity_weight.setZero();
+  CHECK(counted.configure(b) == mpc3::Status::kInvalidData);  // cost not strictly convex
+  CHECK(counted.options().horizon == o.horizon);
+  const auto r2 = counted.step(x, v, t);  // same answer, from the same warm start
+  CHECK(r2.status == mpc3::Status::kOptimal);
+  CHECK((r2.control - r1.control).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(r2.iterations == 0);
+}
+
+void infeasible_is_reported_and_recovered() {
+  mpc3::Options<1> o;
+  o.horizon = 10;
+  o.u_min(0) = -0.01, o.u_max(0) = 0.01, o.v_min(0) = -0.02, o.v_max(0) = 0.02;  // hard
+  static mpc3::Controller<3, 1> c;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  Eigen::Matrix<double, 1, 1> x(1.0), fast(1.0), slow(0.0), t(0.0);
+  CHECK(c.step(x, slow, t).status == mpc3::Status::kOptimal);
+  const auto r = c.step(x, fast, t);  // 1 m/s cannot fall to 0.02 m/s by the first node
+  CHECK(r.status == mpc3::Status::kInfeasible);
+  CHECK(r.control(0) == 0);
+  CHECK(c.step(x, slow, t).status == mpc3::Status::kOptimal);
+  o.v_softness(0) = 0.1;  // soft velocity limit: feasible again, with a positive slack
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  CHECK(c.step(x, fast, t).status == mpc3::Status::kOptimal);
+  CHECK(c.plan().slack > 0);
+}
+
+void float_agrees_with_double() {
+  static mpc3::Controller<3, 3, float> cf;
+  mpc3::Options<3, float> of;
+  const mpc3::Options<3> od = docking_options();
+  of.horizon = float(od.horizon);
+  of.u_min = od.u_min.cast<float>(), of.u_max = od.u_max.cast<float>();
+  of.v_min = od.v_min.cast<float>(), of.v_max = od.v_max.cast<float>();
+  of.u_softness = od.u_softness.cast<float>(), of.v_softness = od.v_softness.cast<float>();
+  CHECK(cf.configure(of) == mpc3::Status::kOptimal);
+  CHECK(counted.configure(od) == mpc3::Status::kOptimal);
+  check::Random rng(5);
+  double worst = 0;
+  for (int k = 0; k < 200; ++k) {
+    Eigen::Vector3d x(rng.normal(), rng.normal(), rng.normal()), v = 0.01 * x, t(0, 0, 0);
+    const auto rd = counted.step(x, v, t);
+    const auto rf = cf.step(x.cast<float>(), v.cast<float>(), t.cast<float>());
+    CHECK(rd.status == mpc3::Status::kOptimal && rf.status == mpc3::Status::kOptimal);
+    worst = std::fmax(worst, (rd.control - rf.control.cast<double>()).cwiseAbs().maxCoeff() / 0.01);
+  }
+  std::printf("float vs double, n=3 q=3: worst control difference %.2e of the limit\n", worst);
+  // float's feasibility tolerance is 2e-5 (1 + |bound|), i.e. 2e-3 of a 0.01 limit
+  CHECK(worst < 1e-2);
+}
+
+}  // namespace
+
+int main() {
+  unconstrained_plan_is_exact<3, 1>(mpc3::Quadrature::kExact, mpc3::Units::kPhysical);
+  unconstrained_plan_is_exact<5, 3>(mpc3::Quadrature::kFejer, mpc3::Units::kTau);
+  unconstrained_plan_is_exact<8, 6>(mpc3::Quadrature::kExact, mpc3::Units::kTau);
+  unconstrained_plan_is_exact<10, 2>(mpc3::Quadrature::kFejer, mpc3::Units::kPhysical);
+  hard_limits();
+  closed_loop_warm_equals_cold_and_no_heap();
+  invalid_input_changes_nothing();
+  infeasible_is_reported_and_recovered();
+  float_agrees_with_double();
+  return check::summary("test_controller");
+}
