@@ -8,12 +8,14 @@
 // between solves, so the previous W, its factorisation and its multipliers (which are dual
 // feasible whatever the bounds) are a legal warm start.
 //
-// Rows concept (see dense_rows.hpp, block_rows.hpp): Scalar, kMaxRows, kMaxVars, rows(), vars(),
-// sides_differ(i), and for the "effective" row e(i, side) -- side +1: the row of "m u <= hi"; side -1: minus the
-// row of "m u >= lo" -- the operations
-//     dot(i, side, u) = e . u,   axpy(i, side, c, u): u += c e,   inner(i, si, j, sj) = e_i . e_j.
-// A provider may give the two sides different rows (a soft row relaxes both bounds with the
-// same slack), so both sides of one row can be in W at once.
+// Rows concept (see DenseRows in dense_qp.hpp, BlockRows in block_qp.hpp): Scalar, kMaxRows,
+// kMaxVars, rows(), vars(), and the "effective" rows e(i, side) = side c_i + d_i -- side +1: the
+// row of "m u <= hi"; side -1: minus the row of "m u >= lo" -- through
+//     dot(i, side, u) = e . u,   axpy(i, side, c, u): u += c e,   inner(i, si, j, sj) = e_i . e_j,
+//     products(u, out): out_i = c_i . u for every row,   shared(i, u) = d_i . u,
+//     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0.
+// A provider may give the two sides different rows (d_i != 0: a soft row relaxes both bounds
+// with the same slack), so both sides of one row can be in W at once.
 //
 // Failure modes designed against (DESIGN.md section 3): a hard iteration cap, a stall guard, a
 // singular-pivot test with the dual-ray step, a residual check before reporting optimal, and a cold
@@ -66,8 +68,11 @@ class ActiveSetSolver {
   // caller). On kOptimal, u() is the transformed solution. On any other status W is cleared.
   Status solve(const Rows& rows, const S* lo, const S* hi) {
     iterations_ = 0;
-    if (!working_set_valid(rows, lo, hi)) reset();
-    if (num_active_ == 0 && !add_equalities(rows, lo, hi)) return fail(Status::kInfeasible);
+    int equalities = 0;
+    for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
+    if (!working_set_valid(lo, hi, equalities)) reset();
+    if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
+      return fail(Status::kInfeasible);
     bool refactored = false;
     int degenerate_run = 0;
     const int stall_limit = 2 * kMaxActive + 10;
@@ -153,19 +158,17 @@ class ActiveSetSolver {
 
   // A warm start is kept only while each member still refers to a finite bound of the same kind
   // (equality or inequality) and every equality row is a member.
-  bool working_set_valid(const Rows& rows, const S* lo, const S* hi) const {
+  bool working_set_valid(const S* lo, const S* hi, int equalities) const {
     int eq_members = 0;
     for (int k = 0; k < num_active_; ++k) {
       const int i = row_[k];
-      const bool eq = is_equality(rows, i, lo[i], hi[i]);
-      if ((side_[k] == 0) != eq) return false;
-      if (eq) ++eq_members;
+      // an equality member must still be an equality, an inequality member must not be one
+      if ((side_[k] == 0) != (lo[i] == hi[i])) return false;
+      if (side_[k] == 0) ++eq_members;
       const S b = side_[k] < 0 ? lo[i] : hi[i];
       if (!std::isfinite(b)) return false;
     }
-    int eq_rows = 0;
-    for (int i = 0; i < rows.rows(); ++i) eq_rows += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
-    return eq_rows == eq_members;
+    return equalities == eq_members;
   }
 
   // Cold start: W = the equality rows. A dependent equality that holds is redundant and skipped;
@@ -283,21 +286,25 @@ class ActiveSetSolver {
       rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
   }
 
-  // The most violated bound outside W (side 0: none beyond tolerance). Ties: lowest row.
-  void most_violated(const Rows& rows, const S* lo, const S* hi, int& row, int& side) const {
+  // The bound outside W violated most in distance (violation / row norm, as DAQP: raw values
+  // would favour rows of large norm); side 0 if none is violated beyond tolerance. Ties: lowest.
+  void most_violated(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
+    const bool zero = num_active_ == 0;  // u = 0: the common warm step with nothing active
+    if (!zero) rows.products(u_, products_);
     S worst = 0;
     side = 0;
     for (int i = 0; i < rows.rows(); ++i) {
       const bool up = std::isfinite(hi[i]) && !(in_set_[i] & kUpper);
       const bool dn = std::isfinite(lo[i]) && !(in_set_[i] & kLower);
       if (!up && !dn) continue;
+      const S c = zero ? S(0) : products_[i], d = zero ? S(0) : rows.shared(i, u_);
       if (up) {
-        const S v = rows.dot(i, 1, u_) - hi[i];
-        if (v > tol(hi[i]) && v > worst) worst = v, row = i, side = 1;
+        const S v = c + d - hi[i];
+        if (v > tol(hi[i]) && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = 1;
       }
       if (dn) {
-        const S v = rows.dot(i, -1, u_) + lo[i];
-        if (v > tol(lo[i]) && v > worst) worst = v, row = i, side = -1;
+        const S v = d - c + lo[i];
+        if (v > tol(lo[i]) && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = -1;
       }
     }
   }
@@ -327,6 +334,7 @@ class ActiveSetSolver {
   S d_[kMaxActive];
   S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
   S u_[kMaxVars];
+  S products_[kMaxRows];
   std::uint8_t in_set_[kMaxRows];
 };
 

@@ -25,7 +25,7 @@ struct AxisProblem {
   Eigen::Matrix<double, NB, NB, Eigen::RowMajor> H;
   Eigen::Matrix<double, NB, 3> F;  // f = F z
   Eigen::Matrix<double, RB, 1> lo, hi, v0_shift, softness;
-  Eigen::Matrix<double, 3, 3> cost0;  // constant of the cost: z' cost0 z
+  Eigen::Matrix<double, 3, 3> cost0;  // constant of the cost: z' cost0 z (for inspection)
 };
 
 // Rows provider: row i belongs to axis i / RB. Upper side [G_r, -s_r], lower side [-G_r, -s_r]
@@ -44,6 +44,14 @@ class BlockRows {
   int vars() const { return kMaxVars; }
 
   bool sides_differ(int i) const { return soft_[i / RB](i % RB) != 0; }
+  S inv_norm(int) const { return 1; }  // rows are stored normalised (BlockQp::set_axis)
+  S shared(int i, const S* u) const { return -soft_[i / RB](i % RB) * u[kSlack]; }
+  void products(const S* u, S* out) const {
+    for (int a = 0; a < Q; ++a)
+      Eigen::Map<Eigen::Matrix<S, RB, 1>>(out + a * RB) =
+          g_[a].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
+  }
+
   S dot(int i, int side, const S* u) const {
     const int a = i / RB, r = i % RB;
     const S g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
@@ -88,22 +96,34 @@ class BlockQp {
   void set_axis(int a, const Axis& p, const RowMatrix& C, double rho) {
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> l = p.H;
     cholesky_in_place(l.data(), NB, NB, 1e-13);
-    l_[a] = l.template cast<S>();
+    // Row r of the transformed problem is [L^-1 c_r, -s_r/sqrt(rho)] <= hi_r + ...; each is scaled
+    // to unit norm (with its bounds), so violations compare as distances and tolerances are
+    // relative to a common scale.
     RowMatrix g = C;
-    for (int r = 0; r < RB; ++r) {  // G row = L^-1 c_r
+    Eigen::Matrix<double, RB, 1> soft = p.softness / std::sqrt(rho), scale;
+    for (int r = 0; r < RB; ++r) {
       Eigen::Matrix<double, NB, 1> c = g.row(r).transpose();
       lower_solve(l.data(), NB, NB, c.data());
-      g.row(r) = c.transpose();
+      const double n = std::sqrt(c.squaredNorm() + soft(r) * soft(r));
+      scale(r) = n > 0 ? 1 / n : 1;
+      g.row(r) = scale(r) * c.transpose();
+      soft(r) *= scale(r);
     }
     rows_.g_[a] = g.template cast<S>();
-    rows_.soft_[a] = (p.softness / std::sqrt(rho)).template cast<S>();
+    rows_.soft_[a] = soft.template cast<S>();
+    Eigen::Matrix<double, NB, NB, Eigen::RowMajor> rinv_t = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>::Identity();
+    for (int k = 0; k < NB; ++k) {  // columns of L^-T
+      Eigen::Matrix<double, NB, 1> e = rinv_t.col(k);
+      lower_transpose_solve(l.data(), NB, NB, e.data());
+      rinv_t.col(k) = e;
+    }
+    rinv_t_[a] = rinv_t.template cast<S>();
     Eigen::Matrix<double, NB, 3> vz = p.F;
     for (int k = 0; k < 3; ++k) lower_solve(l.data(), NB, NB, vz.col(k).data());
     vz_[a] = vz.template cast<S>();
-    lo_[a] = p.lo.template cast<S>();
-    hi_[a] = p.hi.template cast<S>();
-    shift_[a] = p.v0_shift.template cast<S>();
-    cost0_[a] = p.cost0.template cast<S>();
+    lo_[a] = p.lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
+    hi_[a] = p.hi.cwiseProduct(scale).template cast<S>();
+    shift_[a] = p.v0_shift.cwiseProduct(scale).template cast<S>();
     sqrt_rho_ = S(std::sqrt(rho));
   }
 
@@ -124,32 +144,18 @@ class BlockQp {
     if (s != Status::kOptimal) return s;
     const S* u = solver_.u();
     for (int a = 0; a < Q; ++a) {
-      Coeffs x = Eigen::Map<const Coeffs>(u + a * NB) - v_.col(a);
-      lower_transpose_solve(l_[a].data(), NB, NB, x.data());
-      alpha.col(a) = x;
+      const Coeffs x = Eigen::Map<const Coeffs>(u + a * NB) - v_.col(a);
+      alpha.col(a) = rinv_t_[a].lazyProduct(x);  // alpha = L^-T (u - v)
     }
     slack = u[Rows::kSlack] / sqrt_rho_;
     return s;
   }
 
-  // The QP cost 0.5 x'Hx + f'x + z'cost0 z of the last solve (slack penalty excluded), from
-  // u = L'alpha + v: 0.5 |u_a|^2 - 0.5 |v_a|^2 + z_a' cost0_a z_a.
-  S cost(const Eigen::Matrix<S, 3, Q>& z, const Eigen::Matrix<S, NB, Q>& alpha) const {
-    S c = 0;
-    for (int a = 0; a < Q; ++a) {
-      const Coeffs v = vz_[a].lazyProduct(z.col(a));
-      const Coeffs u = l_[a].transpose().lazyProduct(alpha.col(a)) + v;
-      c += S(0.5) * (u.squaredNorm() - v.squaredNorm()) + z.col(a).dot(cost0_[a].lazyProduct(z.col(a)));
-    }
-    return c;
-  }
-
  private:
   Rows rows_;
-  Eigen::Matrix<S, NB, NB, Eigen::RowMajor> l_[Q];
+  Eigen::Matrix<S, NB, NB, Eigen::RowMajor> rinv_t_[Q];
   Eigen::Matrix<S, NB, 3> vz_[Q];
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
-  Eigen::Matrix<S, 3, 3> cost0_[Q];
   Eigen::Matrix<S, NB, Q> v_;
   S d_lo_[kRows], d_hi_[kRows];
   S sqrt_rho_ = 1;

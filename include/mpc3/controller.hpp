@@ -103,7 +103,19 @@ class Controller {
   const Opts& options() const { return options_; }
 
   // The cost integral of the last plan without the slack penalty (0 before the first success).
-  Scalar plan_cost() const { return plan_.valid ? qp_.cost(z_, plan_.alpha) : Scalar(0); }
+  // Rebuilds the cost terms (not on the hot path): 0.5 x'Hx + f'x + constant.
+  Scalar plan_cost() const {
+    if (!plan_.valid) return Scalar(0);
+    const typename Transcription::Ops ops;
+    double c = 0;
+    for (int a = 0; a < Q; ++a) {
+      const auto p = Transcription::axis(ops, options_, a);
+      const Eigen::Vector3d za = z_.col(a).template cast<double>();
+      const Eigen::Matrix<double, kCoeffs, 1> al = plan_.alpha.col(a).template cast<double>();
+      c += 0.5 * al.dot(p.H * al) + al.dot(p.F * za) + za.dot(p.cost0 * za);
+    }
+    return Scalar(c);
+  }
 
   // The QP the next step would solve for this state (dense, in double, for inspection and tests).
   void assemble(const Axes& position, const Axes& velocity, const Axes& target_position,

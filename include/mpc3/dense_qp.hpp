@@ -25,6 +25,18 @@ class DenseRows {
   S* row(int i) { return m_ + i * MaxVars; }
   const S* row(int i) const { return m_ + i * MaxVars; }
   void resize(int vars, int rows) { vars_ = vars, rows_ = rows; }
+  // After the rows are written: their norms (a zero row is never violated, so any value works).
+  void update_norms() {
+    for (int i = 0; i < rows_; ++i) {
+      const S n = std::sqrt(inner(i, 1, i, 1));
+      inv_norm_[i] = n > 0 ? 1 / n : 1;
+    }
+  }
+  S inv_norm(int i) const { return inv_norm_[i]; }
+  S shared(int, const S*) const { return 0; }
+  void products(const S* u, S* out) const {
+    for (int i = 0; i < rows_; ++i) out[i] = dot(i, 1, u);
+  }
 
   bool sides_differ(int) const { return false; }
   S dot(int i, int side, const S* u) const {
@@ -48,6 +60,7 @@ class DenseRows {
  private:
   int vars_ = 0, rows_ = 0;
   S m_[MaxRows * MaxVars];
+  S inv_norm_[MaxRows > 0 ? MaxRows : 1];
 };
 
 template <int MaxVars, int MaxRows, typename S = double>
@@ -89,6 +102,7 @@ class DenseQp {
       for (int j = 0; j < vars; ++j) m[j] = A[i * vars + j];
       lower_solve(l_, vars, MaxVars, m);
     }
+    rows_m_.update_norms();
     solver_.reset();
     return Status::kOptimal;
   }
