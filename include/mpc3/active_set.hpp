@@ -100,6 +100,13 @@ class ActiveSetSolver {
       most_violated(rows, lo, hi, add_row, add_side);
       if (add_side == 0) {
         if (residual_ok(rows, lo, hi)) return Status::kOptimal;
+        // Ill-conditioned W: iterative refinement of the multipliers on E_W E_W' lambda = -d_W
+        // usually restores the residual; if not, refactorise once from scratch.
+        for (int r = 0; r < 2; ++r) {
+          refine(rows, lo, hi);
+          most_violated(rows, lo, hi, add_row, add_side);
+          if (add_side == 0 && residual_ok(rows, lo, hi)) return Status::kOptimal;
+        }
         if (refactored) return fail(Status::kNumericalFailure);
         refactor(rows);
         refactored = true;
@@ -280,10 +287,34 @@ class ActiveSetSolver {
     }
   }
 
+  // One step of iterative refinement: lambda += G^-1 (E u - d), u = -E' lambda.
+  void refine(const Rows& rows, const S* lo, const S* hi) {
+    const int m = num_active_;
+    for (int k = 0; k < m; ++k) {
+      const int s = side_[k] == 0 ? 1 : side_[k];
+      S z = rows.dot(row_[k], s, u_) - bound_of(s, lo[row_[k]], hi[row_[k]]);
+      for (int j = 0; j < k; ++j) z -= L(k, j) * work_[j];
+      work_[k] = z;
+    }
+    for (int k = m - 1; k >= 0; --k) {
+      S z = work_[k] / d_[k];
+      for (int i = k + 1; i < m; ++i) z -= L(i, k) * lambda_star_[i];
+      lambda_star_[k] = z;
+    }
+    for (int k = 0; k < m; ++k) lambda_[k] += lambda_star_[k];
+    primal_from_multipliers(rows);
+  }
+
+  // u = -E_W' lambda, and the rounding noise of that sum, which bounds how well any row can be
+  // checked: with large multipliers (a nearly infeasible hard set) it dominates the tolerance.
   void primal_from_multipliers(const Rows& rows) {
     for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;
-    for (int k = 0; k < num_active_; ++k)
+    S sum = 0;
+    for (int k = 0; k < num_active_; ++k) {
       rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
+      sum += std::fabs(lambda_[k]) / rows.inv_norm(row_[k]);
+    }
+    noise_ = 4 * std::numeric_limits<S>::epsilon() * sum;
   }
 
   // The bound outside W violated most in distance (violation / row norm, as DAQP: raw values
@@ -300,11 +331,11 @@ class ActiveSetSolver {
       const S c = zero ? S(0) : products_[i], d = zero ? S(0) : rows.shared(i, u_);
       if (up) {
         const S v = c + d - hi[i];
-        if (v > tol(hi[i]) && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = 1;
+        if (v > tol(hi[i]) + noise_ && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = 1;
       }
       if (dn) {
         const S v = d - c + lo[i];
-        if (v > tol(lo[i]) && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = -1;
+        if (v > tol(lo[i]) + noise_ && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = -1;
       }
     }
   }
@@ -316,7 +347,7 @@ class ActiveSetSolver {
     for (int k = 0; k < num_active_; ++k) {
       const int s = side_[k] == 0 ? 1 : side_[k];
       const S b = bound_of(s, lo[row_[k]], hi[row_[k]]);
-      if (std::fabs(rows.dot(row_[k], s, u_) - b) > 100 * tol(b)) return false;
+      if (std::fabs(rows.dot(row_[k], s, u_) - b) > 100 * tol(b) + noise_) return false;
       if (side_[k] != 0 && lambda_[k] < 0) return false;
     }
     return true;
@@ -334,6 +365,7 @@ class ActiveSetSolver {
   S d_[kMaxActive];
   S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
   S u_[kMaxVars];
+  S noise_ = 0;
   S products_[kMaxRows];
   std::uint8_t in_set_[kMaxRows];
 };

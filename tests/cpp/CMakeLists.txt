@@ -6,3 +6,13 @@ foreach(t IN LISTS MPC3_CPP_TESTS)
   target_compile_options(${t} PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS} -Wno-conversion)
   add_test(NAME ${t} COMMAND ${t})
 endforeach()
+
+# The installed CMake package works for a downstream project: install into a scratch prefix, then
+# configure, build and run examples/cpp against it with find_package(mpc3 CONFIG).
+set(consumer_prefix ${CMAKE_BINARY_DIR}/consumer-prefix)
+set(consumer_build ${CMAKE_BINARY_DIR}/consumer-build)
+add_test(NAME find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DMPC3_BUILD_DIR=${CMAKE_BINARY_DIR} -DPREFIX=${consumer_prefix} -DBUILD=${consumer_build}
+    -DSOURCE=${PROJECT_SOURCE_DIR}/examples/cpp -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consume_package.cmake)
