@@ -94,13 +94,14 @@ struct ControllerImpl final : MpcBase {
     return step_impl<Controller<N, Q>, Q>(c, x, v, xt, vt, u, iterations);
   }
   mpc3_status plan(double* alpha, double* slack) const override {
+    if (!c.plan().valid) return MPC3_INVALID_DATA;
     for (int a = 0; a < Q; ++a)
       for (int j = 0; j <= N; ++j) alpha[a * (N + 1) + j] = c.plan().alpha(j, a);
     if (slack) *slack = c.plan().slack;
     return MPC3_OPTIMAL;
   }
   mpc3_status evaluate(double t, double* x, double* v, double* u) const override {
-    if (!(t >= 0 && t <= c.options().horizon)) return MPC3_INVALID_DATA;
+    if (!c.plan().valid || !(t >= 0 && t <= c.options().horizon)) return MPC3_INVALID_DATA;
     const auto& p = c.plan();
     const Eigen::Matrix<double, Q, 1> px = p.position(t), pv = p.velocity(t), pu = p.control(t);
     for (int a = 0; a < Q; ++a) {
@@ -111,6 +112,7 @@ struct ControllerImpl final : MpcBase {
     return MPC3_OPTIMAL;
   }
   mpc3_status plan_cost(double* out) const override {
+    if (!c.plan().valid) return MPC3_INVALID_DATA;
     *out = c.plan_cost();
     return MPC3_OPTIMAL;
   }
@@ -139,6 +141,7 @@ struct DiscreteImpl final : MpcBase {
     return step_impl<DiscreteMpc<P, Q>, Q>(m, x, v, xt, vt, u, iterations);
   }
   mpc3_status plan(double* controls, double* slack) const override {
+    if (!m.has_plan()) return MPC3_INVALID_DATA;
     for (int a = 0; a < Q; ++a)
       for (int i = 0; i < P; ++i) controls[a * P + i] = m.controls()(i, a);
     if (slack) *slack = m.slack();

@@ -68,7 +68,8 @@ typedef struct mpc3_options {
   int max_iterations;             /* > 0, active-set changes per solve, default 1000 */
 } mpc3_options;
 
-/* Fills the defaults above; horizon = 1. */
+/* Fills the defaults above; horizon = 1. Option arrays are copied by create/configure: they need
+ * not outlive the call. */
 MPC3_API void mpc3_options_default(mpc3_options *options);
 /* The paper's literal formulation: Fejer quadrature, tau units, node-only points. */
 MPC3_API void mpc3_options_paper(mpc3_options *options);
@@ -77,8 +78,9 @@ MPC3_API void mpc3_options_paper(mpc3_options *options);
 MPC3_API const char *mpc3_status_name(int status);
 
 /* ---- Chebyshev / ICC operators (n = 1..16) --------------------------------------------------
- * nodes: n+1; T, beta, gamma: (n+1)x(n+1), row k = the operator at node k; T_start, beta_start,
- * gamma_start: n+1 (at tau = -1); weights: n+1 (Fejer's first rule). Any output may be NULL. */
+ * nodes: n+1 (descending); T, beta, gamma: (n+1)x(n+1), row k = the operator at node k; T_start:
+ * n+1, T at tau = -1 (beta and gamma vanish there: they are integrals from -1); weights: n+1
+ * (Fejer's first rule). Any output may be NULL. */
 MPC3_API int mpc3_operators_supported(int n);
 MPC3_API mpc3_status mpc3_operators(int n, double *nodes, double *T, double *T_start,
                                     double *beta, double *gamma, double *weights);
@@ -89,6 +91,7 @@ typedef struct mpc3_controller mpc3_controller;
 MPC3_API int mpc3_controller_supported(int n, int q);
 /* Writes the compiled (n, q) pairs, up to capacity of them; returns how many there are. */
 MPC3_API int mpc3_controller_sizes(int *n_out, int *q_out, int capacity);
+/* options must not be NULL (fill it with mpc3_options_default first). */
 MPC3_API mpc3_status mpc3_controller_create(int n, int q, const mpc3_options *options,
                                             mpc3_controller **out);
 MPC3_API void mpc3_controller_destroy(mpc3_controller *controller);
@@ -97,13 +100,15 @@ MPC3_API mpc3_status mpc3_controller_configure(mpc3_controller *controller,
                                                const mpc3_options *options);
 /* Forgets the warm start. */
 MPC3_API void mpc3_controller_reset(mpc3_controller *controller);
-/* One control step: state and target per axis (q each). control_out (q) receives the applied
- * control u(t0) in physical units (zero on a solver failure); iterations_out may be NULL. */
+/* One control step: state and target per axis (q each; target_velocity may be NULL for zero).
+ * control_out (q) receives the applied control u(t0) in physical units (zero on a solver
+ * failure); iterations_out may be NULL. */
 MPC3_API mpc3_status mpc3_controller_step(mpc3_controller *controller, const double *position,
                                           const double *velocity, const double *target_position,
                                           const double *target_velocity, double *control_out,
                                           int *iterations_out);
-/* The last successful plan: alpha (q*(n+1), axis-major, tau-domain x'' coefficients) and slack. */
+/* The last successful plan: alpha (q*(n+1), axis-major, tau-domain x'' coefficients) and slack.
+ * Before the first successful step, this, evaluate and plan_cost return MPC3_INVALID_DATA. */
 MPC3_API mpc3_status mpc3_controller_plan(const mpc3_controller *controller, double *alpha_out,
                                           double *slack_out);
 /* The last plan at time t in [0, horizon] after the step: q entries each, any may be NULL. */
@@ -137,7 +142,8 @@ MPC3_API mpc3_status mpc3_discrete_step(mpc3_discrete *mpc, const double *positi
                                         const double *velocity, const double *target_position,
                                         const double *target_velocity, double *control_out,
                                         int *iterations_out);
-/* The last successful plan: controls (q*P, axis-major) and slack. */
+/* The last successful plan: controls (q*P, axis-major) and slack; MPC3_INVALID_DATA before the
+ * first successful step. */
 MPC3_API mpc3_status mpc3_discrete_plan(const mpc3_discrete *mpc, double *controls_out,
                                         double *slack_out);
 
@@ -151,12 +157,16 @@ MPC3_API int mpc3_qp_max_variables(void);
 MPC3_API int mpc3_qp_max_rows(void);
 MPC3_API mpc3_status mpc3_qp_create(int num_variables, int num_rows, mpc3_qp **out);
 MPC3_API void mpc3_qp_destroy(mpc3_qp *qp);
-/* Factorises H and stores A (row-major). Forgets the warm start. */
+/* Factorises H and stores A (row-major). Forgets the warm start. MPC3_INVALID_DATA if H is not
+ * symmetric positive definite or an entry is not finite; the previous problem is then kept. */
 MPC3_API mpc3_status mpc3_qp_setup(mpc3_qp *qp, const double *H, const double *A);
+/* Default 1000; > 0. */
 MPC3_API mpc3_status mpc3_qp_set_max_iterations(mpc3_qp *qp, int max_iterations);
+MPC3_API int mpc3_qp_max_iterations(const mpc3_qp *qp);
 MPC3_API void mpc3_qp_reset(mpc3_qp *qp);
 /* Solves for f, lo, hi; x_out: num_variables; lambda_out (num_rows) and iterations_out may be NULL.
- * Warm-started from the previous working set unless reset. */
+ * Warm-started from the previous working set unless reset. MPC3_INVALID_DATA before a successful
+ * setup, for a non-finite f, or for bounds with NaN, lo > hi, lo = +inf or hi = -inf. */
 MPC3_API mpc3_status mpc3_qp_solve(mpc3_qp *qp, const double *f, const double *lo, const double *hi,
                                    double *x_out, double *lambda_out, int *iterations_out);
 /* MPC3_CDEF_END */

@@ -309,6 +309,7 @@ mpc3_status mpc3_qp_set_max_iterations(mpc3_qp* qp, int n) {
   qp->solver.set_max_iterations(n);
   return MPC3_OPTIMAL;
 }
+int mpc3_qp_max_iterations(const mpc3_qp* qp) { return qp ? qp->solver.max_iterations() : 0; }
 void mpc3_qp_reset(mpc3_qp* qp) {
   if (qp) qp->solver.reset();
 }

@@ -74,7 +74,7 @@ class ActiveSetSolver {
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
       return fail(Status::kInfeasible);
     bool refactored = false;
-    int degenerate_run = 0;
+    int degenerate_run = 0, refinements = 0;
     const int stall_limit = 2 * kMaxActive + 10;
     for (;;) {
       solve_kkt(lo, hi);
@@ -98,6 +98,18 @@ class ActiveSetSolver {
 
       int add_row = 0, add_side = 0;
       most_violated(rows, lo, hi, add_row, add_side);
+      if (add_side == 0 && num_active_ > 0 && refinements < 2) {
+        // Apparently optimal: one step of iterative refinement on E_W E_W' lambda = -d_W first.
+        // The normal equations square the conditioning of W; without this the active rows can
+        // be off by ~1e-10 and, with large multipliers, the objective by ~1e-9 relative.
+        ++refinements;
+        refine(rows, lo, hi);
+        bool clamped = false;
+        for (int k = 0; k < num_active_; ++k)
+          if (side_[k] != 0 && lambda_[k] < 0) lambda_[k] = 0, clamped = true;
+        if (clamped) primal_from_multipliers(rows);
+        most_violated(rows, lo, hi, add_row, add_side);
+      }
       if (add_side == 0) {
         if (residual_ok(rows, lo, hi)) return Status::kOptimal;
         // Ill-conditioned W: iterative refinement of the multipliers on E_W E_W' lambda = -d_W

@@ -74,6 +74,7 @@ class DenseQp {
   int iterations() const { return solver_.iterations(); }
   void reset() { solver_.reset(); }
   void set_max_iterations(int n) { solver_.set_max_iterations(n); }
+  int max_iterations() const { return solver_.max_iterations(); }
 
   // H: vars x vars symmetric positive definite, A: rows x vars, both row-major. On failure
   // (sizes, non-finite entries, asymmetry, not positive definite) nothing changes.

@@ -45,6 +45,7 @@ class DiscreteMpc {
     options_ = o;
     controls_.setZero();
     slack_ = 0;
+    has_plan_ = false;
     return Status::kOptimal;
   }
 
@@ -66,6 +67,7 @@ class DiscreteMpc {
     if (r.status != Status::kOptimal) return r;
     controls_ = u;
     slack_ = slack;
+    has_plan_ = true;
     r.control = u.row(0).transpose();
     return r;
   }
@@ -73,6 +75,7 @@ class DiscreteMpc {
   void reset() { qp_.solver().reset(); }
   const Controls& controls() const { return controls_; }  // u_0 .. u_{P-1} per axis
   Scalar slack() const { return slack_; }
+  bool has_plan() const { return has_plan_; }  // false until a step succeeded
   const Opts& options() const { return options_; }
 
   // x_i = x0 + i Ts v0 + Ts^2 sum_{j<i} (i - j - 1/2) u_j,  v_i = v0 + Ts sum_{j<i} u_j
@@ -123,6 +126,7 @@ class DiscreteMpc {
   Opts options_;
   Controls controls_ = Controls::Zero();
   Scalar slack_ = 0;
+  bool has_plan_ = false;
 };
 
 }  // namespace mpc3

@@ -300,9 +300,16 @@ def test_controller_qps_agree_with_quadprog_and_daqp():
     while done + infeasible < 1000:
         n, q = sizes[int(rng.integers(len(sizes)))]
         c = mpc3_c.Controller(n, q, **random_options(rng, q))
+        opts = c.options
         for _ in range(5):
             x = rng.standard_normal(q)
             v = 0.05 * rng.standard_normal(q)
+            # a hard velocity limit that v0 already breaks is a modelling error (its multipliers
+            # reach 1e9 and no double solver agrees to 1e-9 then: see the test below); keep v0
+            # inside hard limits, let soft ones be violated
+            hard_v = np.asarray(opts.v_softness) * np.ones(q) == 0
+            vmax = np.asarray(opts.v_max) * np.ones(q)
+            v = np.where(hard_v, np.clip(v, -0.9 * vmax, 0.9 * vmax), v)
             xt = 0.2 * rng.standard_normal(q)
             vt = 0.01 * rng.standard_normal(q)
             qp = c.qp(x, v, xt, vt)
@@ -336,6 +343,34 @@ def test_controller_qps_agree_with_quadprog_and_daqp():
     print(f"\n{done} controller QPs agree with quadprog (worst relative objective difference "
           f"{worst_obj:.1e}; DAQP {worst_daqp:.1e}); {infeasible} infeasible agreed")
     assert worst_daqp <= 1e-8
+
+
+def test_nearly_infeasible_hard_set_is_solved_to_its_conditioning():
+    """v0 five times a hard velocity limit, soft control limits: feasible only through a huge
+    slack, multipliers ~1e9. The answer must still be optimal and agree with quadprog as far as
+    the conditioning allows (constraint error ~ eps * sum |lambda|)."""
+    if (10, 2) not in mpc3_c.supported_sizes():
+        pytest.skip("n=10, q=2 not compiled")
+    opts = dict(horizon=13.65141038361021, control_weight=[4.69226003, 1.31258048],
+                position_weight=[4.12457964, 0.29106399], velocity_weight=[0.72150666, 2.142727],
+                u_min=[-0.01932518, -0.02189734], u_max=[0.01932518, 0.02189734],
+                v_min=[-0.01132026, -0.03861665], v_max=[0.01132026, 0.03861665],
+                u_softness=[0.00796913, 0.02744368], v_softness=0.0, slack_weight=10807.94455497884,
+                quadrature="exact", units="tau", constraint_points="nodes")
+    c = mpc3_c.Controller(10, 2, **opts)
+    x, v = [-1.6518002934310132, -0.8178593240212917], [-0.05774419399029682, 0.04076608277154797]
+    xt, vt = [-0.3025864417920791, 0.3041371796982195], [-0.008151857651342109, 0.0005466297887244898]
+    qp = c.qp(x, v, xt, vt)
+    r = c.step(x, v, xt, vt)
+    assert r.ok, r.status
+    G, h = expand_soft_rows(qp)
+    xq = quadprog.solve_qp(qp.H, -qp.f, -G.T.copy(), -h, 0)[0]
+    chi = np.append(r.alpha.ravel(), r.slack)
+    obj = 0.5 * chi @ qp.H @ chi + qp.f @ chi
+    obj_q = 0.5 * xq @ qp.H @ xq + qp.f @ xq
+    assert obj > 1e10  # the slack pays for the impossible deceleration
+    assert abs(obj - obj_q) <= 1e-7 * abs(obj_q)
+    assert (G @ chi - h).max() <= 1e-6
 
 
 def test_controller_warm_start_equals_cold_closed_loop():

@@ -1,0 +1,114 @@
+# mpc3 — top-level entry points. Each target does all its set-up on a fresh Debian 12 machine
+# (run as root): system packages only when missing, a venv in .venv, `pip install .`.
+#
+#   make test   C++ build + CTest, then the Python package + pytest
+#   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
+#   make bench  native step time against DAQP (bench/README.md)
+#   make clean  build trees and caches (make distclean also removes .venv)
+
+SHELL       := /bin/bash
+.SHELLFLAGS := -euo pipefail -c
+.DEFAULT_GOAL := test
+.DELETE_ON_ERROR:
+MAKEFLAGS   += --no-builtin-rules
+
+ROOT        := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+PYTHON      ?= python3
+VENV        := $(ROOT)/.venv
+VPY         := $(VENV)/bin/python
+BUILD_DIR   ?= $(ROOT)/build
+JOBS        ?= 2
+
+APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev
+PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja
+
+export DEBIAN_FRONTEND := noninteractive
+export PIP_DISABLE_PIP_VERSION_CHECK := 1
+export PIP_NO_INPUT := 1
+# ccache: paths under the repository are hashed relative to it, so a fresh clone elsewhere (CI) and
+# repeated `pip install .` hit the cache.
+export CCACHE_BASEDIR := $(ROOT)
+export CCACHE_NOHASHDIR := 1
+# ccache keys on the compiler's name too (c++ and g++ miss each other): name it the same way in
+# the wheel build (_skbuild/) and the C++ test build (build/) so that they share objects.
+ifeq ($(origin CXX),default)
+CXX := g++
+endif
+export CXX
+export CMAKE_CXX_COMPILER_LAUNCHER := ccache
+export CMAKE_C_COMPILER_LAUNCHER := ccache
+export MPLBACKEND ?= Agg
+
+.PHONY: test demo bench clean distclean system venv install cpp-test py-test
+
+test: install cpp-test py-test
+
+demo: install
+	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.demo
+
+# Native step time of Controller<3,3> and <8,6> against DAQP in the same run (bench/README.md).
+bench: system
+	"$(ROOT)/bench/run.sh"
+
+# ---- set-up -------------------------------------------------------------------------------
+# Debian packages: `apt-get update` once and `apt-get install` only when something is missing.
+system:
+	@missing=""; \
+	for p in $(APT_PACKAGES); do \
+	  dpkg -s "$$p" >/dev/null 2>&1 || missing="$$missing $$p"; \
+	done; \
+	if ! command -v "$(PYTHON)" >/dev/null 2>&1; then missing="$$missing python3 python3-venv"; \
+	elif ! "$(PYTHON)" -c 'import venv, ensurepip' >/dev/null 2>&1; then missing="$$missing python3-venv"; fi; \
+	if [ -z "$$missing" ]; then echo "system packages: all present"; exit 0; fi; \
+	echo "system packages missing:$$missing"; \
+	if [ "$$(id -u)" -eq 0 ]; then sudo=""; \
+	elif command -v sudo >/dev/null 2>&1; then sudo="sudo -n"; \
+	else echo "error: need root (or sudo) to install:$$missing" >&2; exit 1; fi; \
+	command -v apt-get >/dev/null 2>&1 || { echo "error: apt-get not found; install:$$missing" >&2; exit 1; }; \
+	$$sudo apt-get update; \
+	$$sudo apt-get install -y --no-install-recommends $$missing
+
+# The venv and the PyPI packages, each installed only when missing.
+venv: system
+	@if [ ! -x "$(VPY)" ]; then \
+	  echo "creating $(VENV)"; \
+	  "$(PYTHON)" -m venv "$(VENV)"; \
+	fi; \
+	missing=$$("$(VPY)" -c "$$PY_MISSING" $(PY_PACKAGES)); \
+	if [ -n "$$missing" ]; then \
+	  echo "PyPI packages missing: $$missing"; \
+	  "$(VPY)" -m pip install $$missing; \
+	else echo "PyPI packages: all present"; fi
+
+# Prints those of its arguments (PyPI names) that are not installed in the running Python.
+export PY_MISSING := import sys, re, importlib.metadata as m; \
+  norm = lambda s: re.sub(r"[-_.]+", "-", s or "").lower(); \
+  have = {norm(d.metadata["Name"]) for d in m.distributions()}; \
+  print(" ".join(p for p in sys.argv[1:] if norm(p) not in have))
+
+# The Python package: scikit-build-core builds libmpc3_c.so with CMake (MPC3_BUILD_TESTS=OFF from
+# pyproject.toml) and installs it with mpc3.h inside the package. No build isolation: the venv
+# already holds scikit-build-core and ninja, and a fixed build dir (_skbuild/) plus ccache keep a
+# rebuild fast.
+install: venv
+	cd "$(ROOT)" && "$(VPY)" -m pip install --no-build-isolation \
+	  -C cmake.define.CMAKE_CXX_COMPILER_LAUNCHER=ccache .
+
+# ---- tests --------------------------------------------------------------------------------
+cpp-test: system
+	cmake -S "$(ROOT)" -B "$(BUILD_DIR)" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
+	cmake --build "$(BUILD_DIR)" -j$(JOBS)
+	ctest --test-dir "$(BUILD_DIR)" --output-on-failure
+
+py-test: install
+	cd "$(ROOT)" && "$(VPY)" -m pytest tests/py -q -rP
+
+# ---- cleaning -----------------------------------------------------------------------------
+clean:
+	rm -rf "$(BUILD_DIR)" "$(ROOT)/_skbuild" "$(ROOT)/out" "$(ROOT)/dist" "$(ROOT)"/*.egg-info \
+	  "$(ROOT)/.pytest_cache"
+	find "$(ROOT)" -path "$(VENV)" -prune -o -name __pycache__ -type d -print0 | xargs -0 rm -rf
+
+distclean: clean
+	rm -rf "$(VENV)"

@@ -1,0 +1,572 @@
+"""The controller, the discrete-time baseline, the QP solver and the Chebyshev operators."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, NamedTuple, Optional, Tuple
+
+import numpy as np
+
+from . import _ffi
+from ._options import COptions, Options, Status, check_call, merge_options, to_status
+from ._validate import (
+    as_float_array,
+    as_int,
+    as_numeric_array,
+    check_finite,
+    state_vector,
+)
+
+
+# ---- results ------------------------------------------------------------------------------
+class StepResult(NamedTuple):
+    """One controller step. On a solver failure ``control`` is zero (as the library writes it),
+    ``alpha`` is all NaN and ``slack`` NaN; the controller stays usable and starts cold next time."""
+
+    status: Status
+    control: np.ndarray  # (q,) applied control u(t0), physical units
+    iterations: int
+    alpha: np.ndarray  # (q, n+1) tau-domain x'' Chebyshev coefficients
+    slack: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status is Status.OPTIMAL
+
+
+class DiscreteStepResult(NamedTuple):
+    """One step of the discrete baseline; ``controls`` is the plan, (q, p)."""
+
+    status: Status
+    control: np.ndarray  # (q,)
+    iterations: int
+    controls: np.ndarray  # (q, p)
+    slack: float
+
+    @property
+    def ok(self) -> bool:
+        return self.status is Status.OPTIMAL
+
+
+class QpData(NamedTuple):
+    """``0.5 x'Hx + f'x + constant`` subject to ``lo <= A x <= hi``; variables
+    ``[alpha axis 0, ..., alpha axis q-1, slack]``."""
+
+    H: np.ndarray
+    f: np.ndarray
+    A: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    constant: float
+
+
+class QpResult(NamedTuple):
+    """A QP solve. ``lam``: multipliers, > 0 at an upper bound, < 0 at a lower bound."""
+
+    status: Status
+    x: np.ndarray
+    lam: np.ndarray
+    iterations: int
+
+    @property
+    def ok(self) -> bool:
+        return self.status is Status.OPTIMAL
+
+
+# ---- helpers --------------------------------------------------------------------------------
+def _dbl(ffi: Any, array: np.ndarray) -> Any:
+    """A double* onto a float64 C-contiguous array (checked: nothing else reaches C)."""
+    if array.dtype != np.float64 or not array.flags.c_contiguous:
+        raise AssertionError("internal error: a non-float64 or non-contiguous buffer")
+    return ffi.from_buffer("double[]", array, require_writable=False)
+
+
+def _out(ffi: Any, array: np.ndarray) -> Any:
+    if array.dtype != np.float64 or not array.flags.c_contiguous or not array.flags.writeable:
+        raise AssertionError("internal error: a bad output buffer")
+    return ffi.from_buffer("double[]", array, require_writable=True)
+
+
+def _sizes(getter: Any) -> List[Tuple[int, int]]:
+    ffi, _ = _ffi.load()
+    a = ffi.new("int[1]")
+    b = ffi.new("int[1]")
+    count = int(getter(a, b, 0))
+    if count <= 0:
+        return []
+    a = ffi.new("int[]", count)
+    b = ffi.new("int[]", count)
+    count = min(count, int(getter(a, b, count)))
+    return [(int(a[i]), int(b[i])) for i in range(count)]
+
+
+def supported_sizes() -> List[Tuple[int, int]]:
+    """The (n, q) pairs compiled into the library for :class:`Controller`."""
+    return _sizes(_ffi.lib().mpc3_controller_sizes)
+
+
+def supported_discrete_sizes() -> List[Tuple[int, int]]:
+    """The (p, q) pairs compiled into the library for :class:`DiscreteMpc`."""
+    return _sizes(_ffi.lib().mpc3_discrete_sizes)
+
+
+def _format_sizes(sizes: List[Tuple[int, int]], names: Tuple[str, str]) -> str:
+    if not sizes:
+        return "none"
+    return ", ".join(f"({names[0]}={a}, {names[1]}={b})" for a, b in sizes)
+
+
+def max_qp_variables() -> int:
+    """The largest num_variables of :class:`QpSolver`."""
+    return int(_ffi.lib().mpc3_qp_max_variables())
+
+
+def max_qp_rows() -> int:
+    """The largest num_rows of :class:`QpSolver`."""
+    return int(_ffi.lib().mpc3_qp_max_rows())
+
+
+def operators(n: int) -> Dict[str, np.ndarray]:
+    """The Chebyshev/ICC operators of order n, as the library builds them.
+
+    ``nodes`` (n+1,) Chebyshev-Gauss nodes (descending); ``T``, ``beta``, ``gamma`` (n+1, n+1), row k
+    the operator at node k; ``T_start`` (n+1,) T at tau = -1; ``weights`` (n+1,) Fejér's first rule.
+    """
+    ffi, lib = _ffi.load()
+    n = as_int(n, "n")
+    if not lib.mpc3_operators_supported(n):
+        supported = [k for k in range(0, 65) if lib.mpc3_operators_supported(k)]
+        raise ValueError(f"n={n} is not supported by mpc3_operators; supported n: {_ranges(supported)}")
+    m = n + 1
+    out = {
+        "nodes": np.full(m, np.nan),
+        "T": np.full((m, m), np.nan),
+        "T_start": np.full(m, np.nan),
+        "beta": np.full((m, m), np.nan),
+        "gamma": np.full((m, m), np.nan),
+        "weights": np.full(m, np.nan),
+    }
+    check_call(
+        lib.mpc3_operators(
+            n,
+            _out(ffi, out["nodes"]),
+            _out(ffi, out["T"]),
+            _out(ffi, out["T_start"]),
+            _out(ffi, out["beta"]),
+            _out(ffi, out["gamma"]),
+            _out(ffi, out["weights"]),
+        ),
+        "operators",
+    )
+    return out
+
+
+def _ranges(values: List[int]) -> str:
+    if not values:
+        return "none"
+    parts, start, prev = [], values[0], values[0]
+    for v in values[1:] + [None]:  # type: ignore[list-item]
+        if v is not None and v == prev + 1:
+            prev = v
+            continue
+        parts.append(str(start) if start == prev else f"{start}..{prev}")
+        if v is not None:
+            start = prev = v
+    return ", ".join(parts)
+
+
+class _Handle:
+    """Owns one C handle, freed by ffi.gc (or earlier by close() / the with statement)."""
+
+    _handle: Any = None
+
+    def _set_handle(self, handle: Any, destroy: Any) -> None:
+        ffi, _ = _ffi.load()
+        self._handle = ffi.gc(handle, destroy)
+
+    def _h(self) -> Any:
+        if self._handle is None:
+            raise RuntimeError(f"this {type(self).__name__} has been closed")
+        return self._handle
+
+    def close(self) -> None:
+        """Free the C object now (it is also freed when this object is garbage collected)."""
+        if self._handle is not None:
+            ffi, _ = _ffi.load()
+            handle, self._handle = self._handle, None
+            ffi.release(handle)
+
+    @property
+    def closed(self) -> bool:
+        return self._handle is None
+
+    def __enter__(self) -> Any:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+class _Mpc(_Handle):
+    """What Controller and DiscreteMpc share: options, step, reset, configure."""
+
+    _prefix = ""
+    _size_names = ("n", "q")
+
+    def __init__(self, size: int, q: int, options: Optional[Options], kwargs: Dict[str, Any]):
+        ffi, lib = _ffi.load()
+        a_name, q_name = self._size_names
+        size = as_int(size, a_name, minimum=1)
+        q = as_int(q, q_name, minimum=1)
+        supported = getattr(lib, f"mpc3_{self._prefix}_supported")
+        if not supported(size, q):
+            sizes = _sizes(getattr(lib, f"mpc3_{self._prefix}_sizes"))
+            raise ValueError(
+                f"size ({a_name}={size}, {q_name}={q}) of {type(self).__name__} is not compiled into "
+                f"libmpc3_c; compiled sizes: {_format_sizes(sizes, self._size_names)}"
+            )
+        opts = merge_options(options, kwargs)
+        c_opts = COptions(opts, q)  # validates for this q before anything reaches C
+        out = ffi.new(f"mpc3_{self._prefix} **")
+        status = check_call(
+            getattr(lib, f"mpc3_{self._prefix}_create")(size, q, c_opts.raw, out),
+            f"{type(self).__name__}({a_name}={size}, {q_name}={q})",
+        )
+        if status is not Status.OPTIMAL or out[0] == ffi.NULL:
+            raise RuntimeError(f"{type(self).__name__}: creation failed ({status.name})")
+        self._set_handle(out[0], getattr(lib, f"mpc3_{self._prefix}_destroy"))
+        self._size = size
+        self._q = q
+        self._options = opts
+        self._has_plan = False
+
+    # ---- properties ---------------------------------------------------------------------------
+    @property
+    def q(self) -> int:
+        return self._q
+
+    @property
+    def options(self) -> Options:
+        """A copy of the options in force."""
+        return self._options.replace()
+
+    # ---- calls ----------------------------------------------------------------------------------
+    def configure(self, options: Optional[Options] = None, **kwargs: Any) -> None:
+        """Change options: ``options`` replaces them all, keywords change single fields of the
+        current (or the given) options. On any error nothing changes."""
+        ffi, lib = _ffi.load()
+        new = merge_options(options if options is not None else self._options, kwargs)
+        c_opts = COptions(new, self._q)
+        check_call(
+            getattr(lib, f"mpc3_{self._prefix}_configure")(self._h(), c_opts.raw),
+            f"{type(self).__name__}.configure",
+        )
+        self._options = new
+
+    def reset(self) -> None:
+        """Forget the warm start (the next step starts cold)."""
+        _, lib = _ffi.load()
+        getattr(lib, f"mpc3_{self._prefix}_reset")(self._h())
+
+    def _states(
+        self, position: Any, velocity: Any, target_position: Any, target_velocity: Any
+    ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        q = self._q
+        p = state_vector(position, "position", q)
+        v = state_vector(velocity, "velocity", q)
+        tp = state_vector(target_position, "target_position", q)
+        if target_velocity is None:
+            tv = np.zeros(q)
+        else:
+            tv = state_vector(target_velocity, "target_velocity", q)
+        return p, v, tp, tv
+
+    def _step(self, position: Any, velocity: Any, target_position: Any, target_velocity: Any):
+        ffi, lib = _ffi.load()
+        p, v, tp, tv = self._states(position, velocity, target_position, target_velocity)
+        handle = self._h()
+        control = np.zeros(self._q)
+        iterations = ffi.new("int *")
+        code = getattr(lib, f"mpc3_{self._prefix}_step")(
+            handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv), _out(ffi, control),
+            iterations,
+        )
+        status = check_call(code, f"{type(self).__name__}.step")
+        plan = np.full(self._plan_shape(), np.nan)
+        slack = math.nan
+        if status is Status.OPTIMAL:
+            slack_out = ffi.new("double *")
+            check_call(
+                getattr(lib, f"mpc3_{self._prefix}_plan")(handle, _out(ffi, plan), slack_out),
+                f"{type(self).__name__}.step (reading the plan)",
+            )
+            slack = float(slack_out[0])
+            self._has_plan = True
+        return status, control, int(iterations[0]), plan, slack
+
+    def _plan_shape(self) -> Tuple[int, int]:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        a, b = self._size_names
+        state = "closed" if self.closed else "open"
+        return f"{type(self).__name__}({a}={self._size}, {b}={self._q}, {state})"
+
+
+class Controller(_Mpc):
+    """The MPC³ controller for q double-integrator axes with Chebyshev order n.
+
+    ``Controller(n, q, options=None, **fields)``: options as an :class:`Options` and/or as keyword
+    fields (e.g. ``horizon=2.0, u_max=0.3``).
+    """
+
+    _prefix = "controller"
+    _size_names = ("n", "q")
+
+    def __init__(self, n: int, q: int, options: Optional[Options] = None, **kwargs: Any) -> None:
+        super().__init__(n, q, options, kwargs)
+
+    @property
+    def n(self) -> int:
+        return self._size
+
+    @property
+    def num_variables(self) -> int:
+        return int(_ffi.lib().mpc3_controller_num_variables(self._h()))
+
+    @property
+    def num_rows(self) -> int:
+        return int(_ffi.lib().mpc3_controller_num_rows(self._h()))
+
+    def _plan_shape(self) -> Tuple[int, int]:
+        return (self._q, self._size + 1)
+
+    def configure(self, options: Optional[Options] = None, **kwargs: Any) -> None:
+        super().configure(options, **kwargs)
+        self._has_plan = False  # a plan of the old horizon is not evaluated with the new one
+
+    def step(
+        self,
+        position: Any,
+        velocity: Any,
+        target_position: Any,
+        target_velocity: Any = None,
+    ) -> StepResult:
+        """One control step from the current state (q entries each) towards the target
+        (target_velocity defaults to zero)."""
+        return StepResult(*self._step(position, velocity, target_position, target_velocity))
+
+    def _require_plan(self, what: str) -> None:
+        if not self._has_plan:
+            raise RuntimeError(f"{what}: there is no plan yet; call step() successfully first")
+
+    def evaluate(self, t: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position, velocity, control) of the last plan at time t in [0, horizon] after the
+        step: arrays (q,) for a scalar t, (len(t), q) for a 1-D array of times."""
+        ffi, lib = _ffi.load()
+        handle = self._h()
+        self._require_plan("evaluate")
+        horizon = float(self._options.horizon)
+        scalar = np.ndim(t) == 0
+        times = as_numeric_array(t, "t")
+        if times.ndim > 1:
+            raise ValueError(f"t must be a scalar or a 1-D array of times, got shape {times.shape}")
+        times = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
+        check_finite(times, "t")
+        outside = (times < 0.0) | (times > horizon)
+        if outside.any():
+            bad = float(times[np.argmax(outside)])
+            raise ValueError(f"t must lie in [0, horizon={horizon:g}], got {bad:g}")
+        q = self._q
+        pos = np.empty((times.size, q))
+        vel = np.empty((times.size, q))
+        ctl = np.empty((times.size, q))
+        for i, ti in enumerate(times):
+            check_call(
+                lib.mpc3_controller_evaluate(
+                    handle, float(ti), _out(ffi, pos[i]), _out(ffi, vel[i]), _out(ffi, ctl[i])
+                ),
+                "Controller.evaluate",
+            )
+        if scalar:
+            return pos[0], vel[0], ctl[0]
+        return pos, vel, ctl
+
+    def plan_cost(self) -> float:
+        """The cost integral of the last plan (without the slack penalty), configured units."""
+        ffi, lib = _ffi.load()
+        handle = self._h()
+        self._require_plan("plan_cost")
+        cost = ffi.new("double *")
+        status = check_call(lib.mpc3_controller_plan_cost(handle, cost), "Controller.plan_cost")
+        if status is not Status.OPTIMAL:
+            raise RuntimeError(f"Controller.plan_cost: the library returned {status.name}")
+        return float(cost[0])
+
+    def qp(
+        self,
+        position: Any,
+        velocity: Any,
+        target_position: Any,
+        target_velocity: Any = None,
+    ) -> QpData:
+        """The QP the next step would solve for this state and target."""
+        ffi, lib = _ffi.load()
+        handle = self._h()
+        p, v, tp, tv = self._states(position, velocity, target_position, target_velocity)
+        nv, rows = self.num_variables, self.num_rows
+        H = np.full((nv, nv), np.nan)
+        f = np.full(nv, np.nan)
+        A = np.full((rows, nv), np.nan)
+        lo = np.full(rows, np.nan)
+        hi = np.full(rows, np.nan)
+        constant = ffi.new("double *")
+        status = check_call(
+            lib.mpc3_controller_qp(
+                handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv),
+                _out(ffi, H), _out(ffi, f), _out(ffi, A), _out(ffi, lo), _out(ffi, hi), constant,
+            ),
+            "Controller.qp",
+        )
+        if status is not Status.OPTIMAL:
+            raise RuntimeError(f"Controller.qp: the library returned {status.name}")
+        return QpData(H, f, A, lo, hi, float(constant[0]))
+
+
+class DiscreteMpc(_Mpc):
+    """The discrete-time baseline: condensed zero-order-hold double integrator with p samples of
+    horizon/p over q axes. Same options as :class:`Controller` (quadrature, units and
+    constraint_points are ignored)."""
+
+    _prefix = "discrete"
+    _size_names = ("p", "q")
+
+    def __init__(self, p: int, q: int, options: Optional[Options] = None, **kwargs: Any) -> None:
+        super().__init__(p, q, options, kwargs)
+
+    @property
+    def p(self) -> int:
+        return self._size
+
+    def _plan_shape(self) -> Tuple[int, int]:
+        return (self._q, self._size)
+
+    def step(
+        self,
+        position: Any,
+        velocity: Any,
+        target_position: Any,
+        target_velocity: Any = None,
+    ) -> DiscreteStepResult:
+        """One control step; the result's ``controls`` is the plan, (q, p)."""
+        return DiscreteStepResult(*self._step(position, velocity, target_position, target_velocity))
+
+
+class QpSolver(_Handle):
+    """The library's dense dual active-set QP solver:
+    ``min 0.5 x'Hx + f'x  s.t.  lo <= A x <= hi`` (H symmetric positive definite; lo = hi makes an
+    equality row; ±inf: no bound). Warm-started from the previous working set unless reset."""
+
+    def __init__(self, num_variables: int, num_rows: int) -> None:
+        ffi, lib = _ffi.load()
+        max_v, max_r = max_qp_variables(), max_qp_rows()
+        nv = as_int(num_variables, "num_variables", minimum=1)
+        rows = as_int(num_rows, "num_rows", minimum=0)
+        if nv > max_v:
+            raise ValueError(f"num_variables must be <= {max_v} (max_qp_variables()), got {nv}")
+        if rows > max_r:
+            raise ValueError(f"num_rows must be <= {max_r} (max_qp_rows()), got {rows}")
+        out = ffi.new("mpc3_qp **")
+        status = check_call(
+            lib.mpc3_qp_create(nv, rows, out), f"QpSolver(num_variables={nv}, num_rows={rows})"
+        )
+        if status is not Status.OPTIMAL or out[0] == ffi.NULL:
+            raise RuntimeError(f"QpSolver: creation failed ({status.name})")
+        self._set_handle(out[0], lib.mpc3_qp_destroy)
+        self._nv = nv
+        self._rows = rows
+        self._is_setup = False
+
+    @property
+    def num_variables(self) -> int:
+        return self._nv
+
+    @property
+    def num_rows(self) -> int:
+        return self._rows
+
+    @property
+    def max_iterations(self) -> int:
+        """The cap on active-set changes per solve (default 1000)."""
+        _, lib = _ffi.load()
+        return int(lib.mpc3_qp_max_iterations(self._h()))
+
+    @max_iterations.setter
+    def max_iterations(self, value: int) -> None:
+        _, lib = _ffi.load()
+        value = as_int(value, "max_iterations", minimum=1)
+        check_call(lib.mpc3_qp_set_max_iterations(self._h(), value), "QpSolver.max_iterations")
+
+    def setup(self, H: Any, A: Any) -> Status:
+        """Factorise H (num_variables x num_variables, symmetric positive definite) and store the
+        row matrix A (num_rows x num_variables). Forgets the warm start."""
+        ffi, lib = _ffi.load()
+        handle = self._h()
+        nv, rows = self._nv, self._rows
+        H = as_float_array(H, "H", (nv, nv))
+        A = as_float_array(A, "A", (rows, nv))
+        scale = max(1.0, float(np.max(np.abs(H))))
+        asym = float(np.max(np.abs(H - H.T))) if nv > 1 else 0.0
+        if asym > 1e-10 * scale:
+            raise ValueError(f"H must be symmetric, max |H - H'| = {asym:g}")
+        code = lib.mpc3_qp_setup(handle, _dbl(ffi, H), _dbl(ffi, A))
+        status = to_status(code)
+        if status in (Status.INVALID_DATA, Status.NUMERICAL_FAILURE):
+            # Shapes, finiteness and symmetry were checked above: what is left is definiteness.
+            # MPC3_INVALID_DATA changed nothing in C; after a failed factorisation, trust nothing.
+            if status is Status.NUMERICAL_FAILURE:
+                self._is_setup = False
+            raise ValueError(
+                "H must be positive definite: the library could not factorise it "
+                f"(MPC3_{status.name}: {status.describe()})"
+            )
+        status = check_call(code, "QpSolver.setup")
+        self._is_setup = status is Status.OPTIMAL
+        return status
+
+    def reset(self) -> None:
+        """Forget the warm start."""
+        _ffi.lib().mpc3_qp_reset(self._h())
+
+    def solve(self, f: Any, lo: Any, hi: Any) -> QpResult:
+        """Solve for the linear term f (num_variables) and row bounds lo <= A x <= hi (num_rows
+        each; ±inf allowed, NaN not)."""
+        ffi, lib = _ffi.load()
+        handle = self._h()
+        if not self._is_setup:
+            raise RuntimeError("QpSolver.solve: call setup(H, A) successfully first")
+        nv, rows = self._nv, self._rows
+        f = as_float_array(f, "f", (nv,))
+        lo = as_float_array(lo, "lo", (rows,), allow_inf=True)
+        hi = as_float_array(hi, "hi", (rows,), allow_inf=True)
+        if np.isposinf(lo).any():
+            raise ValueError(f"lo must not be +inf (row {int(np.argmax(np.isposinf(lo)))})")
+        if np.isneginf(hi).any():
+            raise ValueError(f"hi must not be -inf (row {int(np.argmax(np.isneginf(hi)))})")
+        bad = lo > hi
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"lo must be <= hi, got lo={lo[i]:g} > hi={hi[i]:g} in row {i}")
+        x = np.full(nv, np.nan)
+        lam = np.full(rows, np.nan)
+        iterations = ffi.new("int *")
+        code = lib.mpc3_qp_solve(
+            handle, _dbl(ffi, f), _dbl(ffi, lo), _dbl(ffi, hi), _out(ffi, x),
+            _out(ffi, lam) if rows > 0 else ffi.NULL, iterations,
+        )
+        status = check_call(code, "QpSolver.solve")
+        return QpResult(status, x, lam, int(iterations[0]))
+
+    def __repr__(self) -> str:
+        state = "closed" if self.closed else "open"
+        return f"QpSolver(num_variables={self._nv}, num_rows={self._rows}, {state})"
