@@ -88,11 +88,10 @@ export PY_MISSING := import sys, re, importlib.metadata as m; \
 
 # The Python package: scikit-build-core builds libmpc3_c.so with CMake (MPC3_BUILD_TESTS=OFF from
 # pyproject.toml) and installs it with mpc3.h inside the package. No build isolation: the venv
-# already holds scikit-build-core and ninja, and a fixed build dir (_skbuild/) plus ccache keep a
-# rebuild fast.
+# already holds scikit-build-core and ninja, and a fixed build dir (_skbuild/) plus ccache (CMake
+# reads CMAKE_CXX_COMPILER_LAUNCHER from the environment, exported above) keep a rebuild fast.
 install: venv
-	cd "$(ROOT)" && "$(VPY)" -m pip install --no-build-isolation \
-	  -C cmake.define.CMAKE_CXX_COMPILER_LAUNCHER=ccache .
+	cd "$(ROOT)" && "$(VPY)" -m pip install --no-build-isolation .
 
 # ---- tests --------------------------------------------------------------------------------
 cpp-test: system
