@@ -36,6 +36,21 @@ target_compile_features(mpc3 INTERFACE cxx_std_17)
 
 set(MPC3_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
+# ---- cross build for the Cortex-M7 (toolchains/cortex-m7.cmake) -----------------------------
+# Only the header-only core, the QEMU emulator target (firmware/qemu) and the tests that run on it
+# (tests/m7, through CTest's cross-compiling emulator); as a subproject, only the core. The C API
+# shared library, the host tests, the benchmarks and the install rules below are host-only:
+# return() skips them.
+if(CMAKE_CROSSCOMPILING)
+  if(MPC3_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(firmware/qemu)
+    add_subdirectory(tests/m7)
+  endif()
+  return()
+endif()
+# ---- end of the cross build ------------------------------------------------------------------
+
 # ---- the C API shared library ----------------------------------------------------------------
 if(MPC3_BUILD_C_API)
   set(sizes_inc "")

@@ -1,7 +1,7 @@
 # mpc3 — top-level entry points. Each target does all its set-up on a fresh Debian 12 machine
 # (run as root): system packages only when missing, a venv in .venv, `pip install .`.
 #
-#   make test   C++ build + CTest, then the Python package + pytest
+#   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
 #   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
 #   make bench  native step time against DAQP (bench/README.md)
 #   make clean  build trees and caches (make distclean also removes .venv)
@@ -19,7 +19,9 @@ VPY         := $(VENV)/bin/python
 BUILD_DIR   ?= $(ROOT)/build
 JOBS        ?= 2
 
-APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev
+APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev \
+  gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
+  qemu-system-arm
 PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja
 
 export DEBIAN_FRONTEND := noninteractive
@@ -39,9 +41,9 @@ export CMAKE_CXX_COMPILER_LAUNCHER := ccache
 export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
-.PHONY: test demo bench clean distclean system venv install cpp-test py-test
+.PHONY: test demo bench clean distclean system venv install cpp-test m7-test py-test
 
-test: install cpp-test py-test
+test: install cpp-test m7-test py-test
 
 demo: install
 	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.demo
@@ -94,11 +96,19 @@ install: venv
 	cd "$(ROOT)" && "$(VPY)" -m pip install --no-build-isolation .
 
 # ---- tests --------------------------------------------------------------------------------
+# The C++ tests need only the header-only core: the C API library is built once, by pip.
 cpp-test: system
 	cmake -S "$(ROOT)" -B "$(BUILD_DIR)" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
+	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF
 	cmake --build "$(BUILD_DIR)" -j$(JOBS)
 	ctest --test-dir "$(BUILD_DIR)" --output-on-failure
+
+# The same C++ tests built for the Cortex-M7 and run in QEMU mps2-an500 (firmware/qemu/README.md).
+m7-test: system
+	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/m7" -G Ninja \
+	  -DCMAKE_TOOLCHAIN_FILE="$(ROOT)/toolchains/cortex-m7.cmake"
+	cmake --build "$(BUILD_DIR)/m7" -j$(JOBS)
+	ctest --test-dir "$(BUILD_DIR)/m7" -j$(JOBS) --output-on-failure
 
 py-test: install
 	cd "$(ROOT)" && "$(VPY)" -m pytest tests/py -q -rP

@@ -90,11 +90,11 @@ class DenseQp {
       if (!std::isfinite(A[i])) return Status::kInvalidData;
     for (int i = 0; i < vars; ++i)
       for (int j = 0; j < i; ++j)
-        if (std::fabs(H[i * vars + j] - H[j * vars + i]) > 1e3 * eps() * scale)
+        if (std::fabs(H[i * vars + j] - H[j * vars + i]) > S(1e3) * eps() * scale)
           return Status::kInvalidData;
     for (int i = 0; i < vars; ++i)
       for (int j = 0; j < vars; ++j) work_l_[i * MaxVars + j] = H[i * vars + j];
-    if (!cholesky_in_place(work_l_, vars, MaxVars, 1e2 * eps())) return Status::kInvalidData;
+    if (!cholesky_in_place(work_l_, vars, MaxVars, S(1e2) * eps())) return Status::kInvalidData;
     for (int i = 0; i < vars * MaxVars; ++i) l_[i] = work_l_[i];
     vars_ = vars, rows_ = rows;
     rows_m_.resize(vars, rows);

@@ -9,4 +9,6 @@
 #include "discrete_mpc.hpp"
 #include "options.hpp"
 #include "plan.hpp"
+#include "polytope.hpp"
+#include "scale_factor.hpp"
 #include "status.hpp"

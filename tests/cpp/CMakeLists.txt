@@ -1,11 +1,21 @@
 # C++ tests: one program each, printf output ending in "N passed, N failed", exit code 0 on success.
-set(MPC3_CPP_TESTS test_chebyshev test_active_set test_controller test_discrete)
+set(MPC3_CPP_TESTS test_chebyshev test_active_set test_controller test_discrete test_scale_factor)
 foreach(t IN LISTS MPC3_CPP_TESTS)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE mpc3::mpc3)
   target_compile_options(${t} PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS} -Wno-conversion)
   add_test(NAME ${t} COMMAND ${t})
 endforeach()
+
+# libccd (Debian libccd-dev, pkg-config "ccd") is the independent oracle of the scale factor: it
+# is linked into this one test, never into the core or the C API.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
+add_executable(test_scale_factor_ccd test_scale_factor_ccd.cpp)
+target_link_libraries(test_scale_factor_ccd PRIVATE mpc3::mpc3 PkgConfig::CCD)
+target_compile_options(test_scale_factor_ccd PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS}
+                                                     -Wno-conversion)
+add_test(NAME test_scale_factor_ccd COMMAND test_scale_factor_ccd)
 
 # The installed CMake package works for a downstream project: install into a scratch prefix, then
 # configure, build and run examples/cpp against it with find_package(mpc3 CONFIG).

@@ -7,7 +7,9 @@
 #include <Eigen/Cholesky>
 #include <limits>
 
+#ifndef MPC3_MALLOC_TRAP  // the M7 build links a malloc trap instead (firmware/qemu)
 #include "alloc_counter.hpp"
+#endif
 #include "check.hpp"
 #include "random.hpp"
 
@@ -123,12 +125,18 @@ void closed_loop_warm_equals_cold_and_no_heap() {
   check::Random rng(11);
   double worst = 0;
   int warm_iterations = 0, cold_iterations = 0;
+#ifndef MPC3_MALLOC_TRAP
   alloc_counter::count() = 0;
+#endif
   for (int k = 0; k < 400; ++k) {
+#ifndef MPC3_MALLOC_TRAP
     alloc_counter::on() = true;
+#endif
     const auto rw = warm.step(x, v, target);
     const auto rc = cold.step(x, v, target);
+#ifndef MPC3_MALLOC_TRAP
     alloc_counter::on() = false;
+#endif
     CHECK(rw.status == mpc3::Status::kOptimal && rc.status == mpc3::Status::kOptimal);
     worst = std::fmax(worst, (rw.control - rc.control).cwiseAbs().maxCoeff());
     warm_iterations += rw.iterations, cold_iterations += rc.iterations;
@@ -142,6 +150,7 @@ void closed_loop_warm_equals_cold_and_no_heap() {
               warm_iterations, cold_iterations, worst);
   CHECK(worst < 1e-9);
   CHECK(warm_iterations < cold_iterations);
+#ifndef MPC3_MALLOC_TRAP
   CHECK(alloc_counter::count() == 0);
   // the counter itself works
   alloc_counter::on() = true;
@@ -149,6 +158,7 @@ void closed_loop_warm_equals_cold_and_no_heap() {
   alloc_counter::on() = false;
   std::free(p);
   CHECK(alloc_counter::count() == 1);
+#endif
   CHECK((x - target).norm() < 0.05);  // and the loop converged
 }
 

@@ -295,7 +295,7 @@ def random_options(rng, q):
 def test_controller_qps_agree_with_quadprog_and_daqp():
     rng = np.random.default_rng(3)
     sizes = [s for s in mpc3_c.supported_sizes()]
-    done = infeasible = 0
+    done = infeasible = quadprog_off = 0
     worst_obj = worst_daqp = 0.0
     while done + infeasible < 1000:
         n, q = sizes[int(rng.integers(len(sizes)))]
@@ -327,21 +327,26 @@ def test_controller_qps_agree_with_quadprog_and_daqp():
             assert r.ok, r.status
             chi = np.append(r.alpha.ravel(), r.slack)
             obj = 0.5 * chi @ qp.H @ chi + qp.f @ chi
-            obj_q = 0.5 * xq @ qp.H @ xq + qp.f @ xq
-            rel = abs(obj - obj_q) / max(1.0, abs(obj_q))
-            worst_obj = max(worst_obj, rel)
-            assert rel <= 1e-9, (n, q, obj, obj_q)
             assert (G @ chi - h).max() <= 1e-9 * (1 + np.abs(h).max())
+            # the reference optimum: the better of quadprog and DAQP (each feasible); quadprog
+            # alone is off by up to ~2e-8 on a few of these QPs where DAQP and mpc3 agree
+            refs = [0.5 * xq @ qp.H @ xq + qp.f @ xq]
             xd, _, flag, _ = daqp.solve(qp.H, qp.f, G, h, -BIG * np.ones(h.size), primal_tol=1e-11)
-            if flag > 0:
+            if flag > 0 and (G @ xd - h).max() <= 1e-9 * (1 + np.abs(h).max()):
                 obj_d = 0.5 * xd @ qp.H @ xd + qp.f @ xd
+                refs.append(obj_d)
                 worst_daqp = max(worst_daqp, abs(obj - obj_d) / max(1.0, abs(obj_d)))
+            quadprog_off += abs(refs[0] - min(refs)) > 1e-9 * max(1.0, abs(min(refs)))
+            rel = abs(obj - min(refs)) / max(1.0, abs(min(refs)))
+            worst_obj = max(worst_obj, rel)
+            assert rel <= 1e-9, (n, q, obj, refs)
             # plan_cost is the QP objective plus its constant, without the slack penalty
             cost = obj + qp.constant - 0.5 * qp.H[-1, -1] * r.slack**2
             assert abs(c.plan_cost() - cost) <= 1e-9 * max(1.0, abs(cost))
             done += 1
-    print(f"\n{done} controller QPs agree with quadprog (worst relative objective difference "
-          f"{worst_obj:.1e}; DAQP {worst_daqp:.1e}); {infeasible} infeasible agreed")
+    print(f"\n{done} controller QPs: worst relative objective difference to the better of quadprog "
+          f"and DAQP {worst_obj:.1e} (to DAQP {worst_daqp:.1e}; quadprog above DAQP by > 1e-9 in "
+          f"{quadprog_off}); {infeasible} infeasible agreed")
     assert worst_daqp <= 1e-8
 
 

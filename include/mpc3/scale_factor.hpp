@@ -1,0 +1,524 @@
+// The minimum common scaling factor of two convex polytopes and its gradients (DESIGN.md
+// section 4; Tracy, Howell, Manchester, "Differentiable collision detection", ICRA 2023).
+//
+// Body i (chaser c, target t) is {x : A_i R_i'(x - r_i) <= b_i}; scaled by s about its own origin
+// it is {x : A_i R_i'(x - r_i) <= s b_i}. The factor is the LP in x = [p; s]
+//     min s   s.t.   A_i R_i'(p - r_i) <= s b_i,   i = c, t,
+// s* > 1: separated, s* < 1: overlapping, s* = 1: touching. With the dual z >= 0 (one multiplier
+// per face, for the unit-normal rows that Polytope stores), sum_j z_j b_j = 1 and
+// R_c A_c' z_c + R_t A_t' z_t = 0, and by LP sensitivity (the Lagrangian's derivative at the
+// optimum)
+//     ds/dr_c   = -R_c A_c' z_c = -ds/dr_t,
+//     ds/dphi_c = (A_c' z_c) x y_c,   y_c = R_c'(p* - r_c),   for R_c <- R_c Exp(phi)
+// (phi in the body frame: the constraint value a'R'(p - r) changes by -a'(phi x y) = phi.(a x y)),
+// and the same for the target. tests/cpp/test_scale_factor.cpp checks the signs by central
+// differences.
+//
+// Solver: a primal active-set method in R^4 (the simplex method once it is at a vertex) from the
+// feasible start p = r_c, s = max(0, max_j a_tj'R_t'(r_c - r_t) / b_tj): the chaser rows hold at
+// p = r_c for every s >= 0, the target rows by the choice of s. Each step projects -c onto the
+// null space of the working rows (modified Gram-Schmidt, updated as rows enter and leave: at most
+// 4 rows; the projection is applied twice, since near-parallel faces give a tiny direction and a
+// long step), moves to the first blocking row (Harris two-pass ratio test), or, when stationary,
+// drops the most negative multiplier. After a zero-length step Bland's rule (lowest index) is
+// used until progress resumes, so degenerate vertices cannot cycle. A stationary point with fewer
+// than 4 working rows (an optimal face) is moved to a vertex of that face; the vertex is refined
+// once from its rows, and then checked (feasibility, multiplier signs, stationarity).
+// Coordinates are shifted to r_c, so conditioning does not depend on where the pair is. Static
+// sizes, no heap (stack: about (Fc + Ft) * 100 bytes plus 1 kB).
+//
+// Degenerate cases (which (sub)gradient is returned; all deterministic):
+//  * Coincident origins (r_c = r_t): s* = 0, the minimum of s. The gradients and z are returned
+//    as zero (0 is the minimum-norm subgradient of ds/dr; s stays 0 under any rotation, so
+//    ds/dphi = 0 is exact). Flag kScaleCoincident.
+//  * Non-unique dual (the centre line r_t - r_c passes through an edge or vertex of the Minkowski
+//    difference; the optimal vertex has more than 4 active rows): z is the average of the
+//    distinct optimal basic duals at the vertex (the vertices of the dual optimal set), so ds/dr
+//    is the average of the adjacent facets' gradients. On an edge that is the midpoint of the
+//    subdifferential, which equals the central difference in every direction (s is the max of
+//    two linear functions there). "Active" is within ScaleFactorTolerances::active (1e-9 of the
+//    relative offset), so relative positions within about that of an edge get the average.
+//    Enumerated only for up to kMaxEnumeratedActive active rows;
+//    beyond that the final basis's dual is returned (and at most 16 distinct duals are averaged).
+//    Flag kScaleDualSet.
+//  * Non-unique contact point (parallel faces or edges: the touching scaled bodies share a
+//    segment or polygon P*, which lies in the plane orthogonal to n = ds/dr_t): ds/dr is unique,
+//    ds/dphi depends on p* linearly. p* is the centre of P*'s bounding box in a fixed in-plane
+//    frame (u, v) built from n, found by four small LPs (max/min of u.p and v.p over P*). For a
+//    centrally symmetric P* (a segment, or the rectangle of two box faces) that is its centre,
+//    and ds/dphi is then the symmetric (central-difference) derivative; in general it lies in
+//    the convex hull of the one-sided gradients. (If the box centre falls outside P*, the mean of
+//    the four extreme points is used.) Triggered when the optimum is a face of the LP, or a
+//    vertex with a multiplier below ScaleFactorTolerances::dual (relative): faces parallel to
+//    about that count as parallel. Flag kScaleContactSet.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+
+#include "polytope.hpp"
+#include "status.hpp"
+
+namespace mpc3 {
+
+template <typename S>
+struct ScaleFactorTolerances;
+template <>
+struct ScaleFactorTolerances<double> {
+  static constexpr double feasibility = 1e-10;  // a row holds if g.x <= h + feasibility (1 + |h|)
+  static constexpr double active = 1e-9;        // a row is active at the optimum within this
+  static constexpr double dual = 1e-9;          // multipliers below dual * max multiplier are 0
+  static constexpr double pivot = 1e-10;        // a working row dependent on the others
+  static constexpr double direction = 1e-12;    // a projected direction that is zero
+};
+template <>
+struct ScaleFactorTolerances<float> {
+  static constexpr float feasibility = 2e-5f;
+  static constexpr float active = 1e-4f;
+  static constexpr float dual = 1e-4f;
+  static constexpr float pivot = 1e-4f;
+  static constexpr float direction = 1e-6f;
+};
+
+enum ScaleFactorFlags : unsigned {
+  kScaleCoincident = 1u,  // r_c = r_t: s* = 0, zero gradients
+  kScaleDualSet = 2u,     // the dual was not unique: z averaged over the optimal basic duals
+  kScaleContactSet = 4u,  // the contact point was not unique: p* is the contact set's centre
+};
+
+// Plain data (maps onto a C struct of fixed arrays). Faces beyond num_faces() have z = 0.
+template <int Fc, int Ft = Fc, typename Scalar = double>
+struct ScaleFactorResult {
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+  Status status = Status::kInvalidData;
+  Scalar s = std::numeric_limits<Scalar>::quiet_NaN();  // s*
+  Vec3 witness = Vec3::Constant(std::numeric_limits<Scalar>::quiet_NaN());  // p*, world frame
+  Eigen::Matrix<Scalar, Fc, 1> z_chaser = Eigen::Matrix<Scalar, Fc, 1>::Zero();
+  Eigen::Matrix<Scalar, Ft, 1> z_target = Eigen::Matrix<Scalar, Ft, 1>::Zero();
+  Vec3 ds_dr_chaser = Vec3::Zero(), ds_dr_target = Vec3::Zero();      // world frame
+  Vec3 ds_dphi_chaser = Vec3::Zero(), ds_dphi_target = Vec3::Zero();  // body frames
+  int iterations = 0;  // active-set changes, all LPs together
+  unsigned flags = 0;  // ScaleFactorFlags
+};
+
+namespace detail {
+
+// min c'x s.t. g_j . x <= h_j (j < rows), x in R^4, from a feasible x and working set w.
+template <int M, typename S>
+class SmallLP {
+ public:
+  using Vec4 = Eigen::Matrix<S, 4, 1>;
+  using Tol = ScaleFactorTolerances<S>;
+
+  int rows = 0;
+  Eigen::Matrix<S, M, 4, Eigen::RowMajor> g;
+  Eigen::Matrix<S, M, 1> h;
+  Vec4 x = Vec4::Zero();
+  int w[4] = {0, 0, 0, 0};
+  int k = 0;
+  S lambda[4] = {0, 0, 0, 0};  // multipliers of w after kOptimal
+  int iterations = 0;
+
+  // Row norms and feasibility tolerances; call after filling g, h.
+  void prepare() {
+    for (int j = 0; j < rows; ++j) {
+      norm_[j] = g.row(j).norm();
+      tol_[j] = Tol::feasibility * (1 + std::fabs(h(j)));
+    }
+  }
+  S slack(int j) const { return h(j) - g.row(j).dot(x); }
+  S tol(int j) const { return tol_[j]; }
+
+  void set_working(const int* rows_in, int n) {
+    for (int j = 0; j < rows; ++j) in_w_[j] = false;
+    k = n;
+    factored_ = 0;
+    for (int i = 0; i < n; ++i) w[i] = rows_in[i], in_w_[rows_in[i]] = true;
+  }
+
+  Status solve(const Vec4& c, int max_iterations) {
+    bool bland = false;
+    const S cn = c.norm();
+    for (;;) {
+      if (!factor()) return Status::kNumericalFailure;
+      S qc[4];
+      for (int i = 0; i < k; ++i) qc[i] = q_.row(i).dot(c.transpose());
+      // d = -(I - Q'Q) c, projected twice: near a degenerate optimum (faces nearly parallel) d is
+      // tiny and the step long, and one projection leaves g_w . d ~ eps |c|, which the long step
+      // would turn into a violation of the working rows; the second makes it ~ eps |d|.
+      Vec4 d = -c;
+      for (int pass = 0; pass < 2; ++pass)
+        for (int i = 0; i < k; ++i) d -= q_.row(i).dot(d.transpose()) * q_.row(i).transpose();
+      const S dn = d.norm();
+      if (dn > Tol::direction * cn) {
+        S t = 0;
+        const int r = ratio_test(d, dn, bland, t);
+        if (r < 0) return Status::kNumericalFailure;  // no bound: impossible for valid bodies
+        x += t * d;
+        w[k++] = r;
+        in_w_[r] = true;
+        bland = t * dn <= tol_[r];
+        if (++iterations >= max_iterations) return Status::kIterationLimit;
+        continue;
+      }
+      solve_multipliers(qc);
+      S most = 0;
+      for (int i = 0; i < k; ++i) most = lambda[i] > most ? lambda[i] : most;
+      int drop = -1;
+      for (int i = 0; i < k; ++i) {
+        if (!(lambda[i] < -Tol::dual * most)) continue;
+        if (drop < 0 || (bland ? w[i] < w[drop] : lambda[i] < lambda[drop])) drop = i;
+      }
+      if (drop < 0) return Status::kOptimal;
+      in_w_[w[drop]] = false;
+      for (int i = drop; i + 1 < k; ++i) w[i] = w[i + 1];
+      --k;
+      factored_ = factored_ < drop ? factored_ : drop;  // rows before the dropped one keep Q, L
+      if (++iterations >= max_iterations) return Status::kIterationLimit;
+    }
+  }
+
+  // From a stationary point with k < 4 working rows (an optimal face of dimension 4 - k) to a
+  // vertex of that face: move along null-space directions of the working rows (the projections of
+  // e_1..e_4, the first that is not zero; c . d = 0 there, so the objective is unchanged) to the
+  // first blocking row, either way the face is bounded. False if the face is unbounded or the
+  // rows become dependent.
+  bool to_vertex() {
+    while (k < 4) {
+      if (!factor()) return false;
+      Vec4 d = Vec4::Zero();
+      for (int e = 0; e < 4; ++e) {
+        d = Vec4::Unit(e);
+        for (int i = 0; i < k; ++i) d -= q_(i, e) * q_.row(i).transpose();
+        if (d.norm() > S(0.1)) break;  // some e_i has |projection| >= 1/2 when k < 4
+      }
+      d.normalize();
+      S t = 0;
+      int r = ratio_test(d, 1, true, t);
+      if (r < 0) d = -d, r = ratio_test(d, 1, true, t);
+      if (r < 0) return false;
+      x += t * d;
+      w[k++] = r;
+      in_w_[r] = true;
+    }
+    return factor();
+  }
+
+  // One step of iterative refinement of x on the working rows (g_w . x = h_w): the steps
+  // accumulate rounding, the vertex itself is determined by the rows. x += Q' L^-1 (h_w - g_w x).
+  void refine() {
+    if (!factor()) return;
+    S y[4];
+    for (int i = 0; i < k; ++i) {
+      S v = h(w[i]) - g.row(w[i]).dot(x.transpose());
+      for (int j = 0; j < i; ++j) v -= l_(i, j) * y[j];
+      y[i] = v / l_(i, i);
+    }
+    for (int i = 0; i < k; ++i) x += y[i] * q_.row(i).transpose();
+  }
+
+  // Multipliers of a full working set (k = 4) for c = e_4; false if the rows are dependent.
+  bool basis_multipliers() {
+    if (k != 4 || !factor()) return false;
+    S qc[4];
+    for (int i = 0; i < 4; ++i) qc[i] = q_(i, 3);
+    solve_multipliers(qc);
+    return true;
+  }
+
+ private:
+  // Modified Gram-Schmidt with one reorthogonalisation: w-rows = L Q, Q orthonormal rows. Only
+  // the rows from factored_ on are (re)computed: an added row is appended, a dropped one
+  // invalidates the rows after it.
+  bool factor() {
+    for (int i = factored_; i < k; ++i) {
+      Vec4 v = g.row(w[i]).transpose();
+      for (int j = 0; j < i; ++j) l_(i, j) = 0;
+      for (int pass = 0; pass < 2; ++pass)
+        for (int j = 0; j < i; ++j) {
+          const S cj = q_.row(j).dot(v.transpose());
+          v -= cj * q_.row(j).transpose();
+          l_(i, j) += cj;
+        }
+      const S nv = v.norm();
+      if (!(nv > Tol::pivot * norm_[w[i]])) return false;
+      l_(i, i) = nv;
+      q_.row(i) = (v / nv).transpose();
+      factored_ = i + 1;
+    }
+    return true;
+  }
+
+  // Stationarity c + sum_i lambda_i g_w(i) = 0 on the working rows: L' lambda = -Q c.
+  void solve_multipliers(const S* qc) {
+    for (int i = k - 1; i >= 0; --i) {
+      S z = -qc[i];
+      for (int j = i + 1; j < k; ++j) z -= l_(j, i) * lambda[j];
+      lambda[i] = z / l_(i, i);
+    }
+  }
+
+  // Harris: the largest step any row allows with its tolerance, then among the rows that block
+  // within it the best-conditioned one (Bland: the lowest index). The step is the exact ratio of
+  // the chosen row (slack clamped at 0: a row violated within tolerance gives a zero step).
+  int ratio_test(const Vec4& d, S dn, bool bland, S& t) const {
+    S theta = std::numeric_limits<S>::infinity();
+    S gd[M], sl[M];
+    for (int j = 0; j < rows; ++j) {
+      gd[j] = 0;
+      if (in_w_[j]) continue;
+      const S v = g.row(j).dot(d.transpose());
+      if (!(v > Tol::direction * dn * norm_[j])) continue;
+      gd[j] = v;
+      const S s = h(j) - g.row(j).dot(x.transpose());
+      sl[j] = s > 0 ? s : S(0);
+      const S tj = (sl[j] + tol_[j]) / v;
+      theta = tj < theta ? tj : theta;
+    }
+    if (!(theta < std::numeric_limits<S>::infinity())) return -1;
+    int r = -1;
+    for (int j = 0; j < rows; ++j) {
+      if (!(gd[j] > 0) || sl[j] / gd[j] > theta) continue;
+      if (r < 0 || (!bland && gd[j] / norm_[j] > gd[r] / norm_[r])) r = j;
+    }
+    t = sl[r] / gd[r];
+    return r;
+  }
+
+  Eigen::Matrix<S, 4, 4, Eigen::RowMajor> q_ = Eigen::Matrix<S, 4, 4, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<S, 4, 4> l_ = Eigen::Matrix<S, 4, 4>::Zero();
+  S norm_[M];
+  S tol_[M];
+  bool in_w_[M];
+  int factored_ = 0;  // leading working rows whose Q, L rows are current
+};
+
+}  // namespace detail
+
+constexpr int kMaxEnumeratedActive = 8;  // C(8, 4) = 70 bases at most, each a 4 x 4 solve
+
+// s* and its gradients for a chaser and a target. max_iterations bounds each LP (the main one
+// and, in the contact-set case, each of the four extent LPs). Status: kOptimal; kInvalidData for
+// an invalid polytope (see Polytope::valid()), an invalid pose (non-finite, not a rotation, a
+// rejected quaternion) or max_iterations <= 0; kIterationLimit; kNumericalFailure if the
+// working rows become dependent or the final residual check fails. Only kOptimal fills s* and
+// the gradients (otherwise s and witness are NaN).
+template <int Fc, int Ft, typename Scalar>
+ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chaser,
+                                               const Pose<Scalar>& pose_c,
+                                               const Polytope<Ft, Scalar>& target,
+                                               const Pose<Scalar>& pose_t,
+                                               int max_iterations = 100) {
+  using S = Scalar;
+  using Vec3 = Eigen::Matrix<S, 3, 1>;
+  using Vec4 = Eigen::Matrix<S, 4, 1>;
+  using Tol = ScaleFactorTolerances<S>;
+  constexpr int M = Fc + Ft + 1;  // both bodies' faces and the s <= s* row of the extent LPs
+  ScaleFactorResult<Fc, Ft, S> res;
+  if (!chaser.valid() || !target.valid() || !pose_c.valid() || !pose_t.valid() ||
+      max_iterations <= 0)
+    return res;
+  const Vec3 rel = pose_t.position - pose_c.position;  // the origin is moved to r_c
+  if (!rel.allFinite()) return res;
+  const int nc = chaser.num_faces(), nt = target.num_faces();
+  const auto& Ac = chaser.normals();
+  const auto& At = target.normals();
+  const auto& bc = chaser.offsets();
+  const auto& bt = target.offsets();
+  const auto& Rc = pose_c.rotation;
+  const auto& Rt = pose_t.rotation;
+
+  detail::SmallLP<M, S> lp;
+  lp.rows = nc + nt;
+  for (int j = 0; j < nc; ++j) {
+    const Vec3 n = Rc * Ac.row(j).transpose();
+    lp.g.row(j) << n(0), n(1), n(2), -bc(j);
+    lp.h(j) = 0;
+  }
+  for (int j = 0; j < nt; ++j) {
+    const Vec3 n = Rt * At.row(j).transpose();
+    lp.g.row(nc + j) << n(0), n(1), n(2), -bt(j);
+    lp.h(nc + j) = n.dot(rel);
+  }
+  lp.prepare();
+
+  // Feasible start p = r_c (0 here): the target's rows need s >= -h_j / b_j.
+  S s0 = 0;
+  int j0 = -1;
+  for (int j = 0; j < nt; ++j) {
+    const S v = -lp.h(nc + j) / bt(j);
+    if (v > s0) s0 = v, j0 = nc + j;
+  }
+  if (j0 < 0) {  // r_c = r_t (the target's gauge vanishes only at its origin)
+    res.status = Status::kOptimal;
+    res.s = 0;
+    res.witness = pose_c.position;
+    res.flags = kScaleCoincident;
+    return res;
+  }
+  lp.x << 0, 0, 0, s0;
+  lp.set_working(&j0, 1);
+  const Vec4 e4(0, 0, 0, 1);
+  Status st = lp.solve(e4, max_iterations);
+  res.iterations = lp.iterations;
+  if (st != Status::kOptimal) {
+    res.status = st;
+    return res;
+  }
+  // A stationary point with fewer than 4 working rows: the contact point is not unique. Move to
+  // a vertex of the optimal face (the multipliers stay those of the working rows; the new rows
+  // carry 0), where the active rows determine the optimal duals.
+  const bool face = lp.k < 4;
+  if (face) {
+    S lam[4];
+    int wk[4];
+    const int k0 = lp.k;
+    for (int i = 0; i < k0; ++i) lam[i] = lp.lambda[i], wk[i] = lp.w[i];
+    if (!lp.to_vertex()) {
+      res.status = Status::kNumericalFailure;
+      return res;
+    }
+    for (int i = 0; i < 4; ++i) {
+      lp.lambda[i] = 0;
+      for (int q = 0; q < k0; ++q)
+        if (lp.w[i] == wk[q]) lp.lambda[i] = lam[q];
+    }
+  }
+  lp.refine();
+  const Vec4 xs = lp.x;
+  const S sstar = xs(3);
+
+  // Residual check: primal feasibility, dual signs, stationarity.
+  S z[M];
+  for (int j = 0; j < M; ++j) z[j] = 0;
+  S lmax = 0, lmin = std::numeric_limits<S>::infinity();
+  for (int i = 0; i < lp.k; ++i) {
+    z[lp.w[i]] = lp.lambda[i];
+    lmax = lp.lambda[i] > lmax ? lp.lambda[i] : lmax;
+    lmin = lp.lambda[i] < lmin ? lp.lambda[i] : lmin;
+  }
+  {
+    Vec4 stat = e4;
+    for (int i = 0; i < lp.k; ++i) stat += lp.lambda[i] * lp.g.row(lp.w[i]).transpose();
+    bool ok = std::isfinite(sstar) && sstar > 0 && lmin >= -Tol::dual * lmax &&
+              stat.cwiseAbs().maxCoeff() <= 100 * Tol::feasibility;
+    for (int j = 0; j < lp.rows && ok; ++j) ok = lp.slack(j) >= -10 * lp.tol(j);
+    if (!ok) {
+      res.status = Status::kNumericalFailure;
+      return res;
+    }
+  }
+
+  // Rows active at the vertex.
+  int act[M], na = 0;
+  for (int j = 0; j < lp.rows; ++j)
+    if (lp.slack(j) <= Tol::active * (1 + std::fabs(lp.h(j)))) act[na++] = j;
+
+  // Non-unique dual: average the distinct optimal basic duals at this vertex.
+  if (na > 4 && na <= kMaxEnumeratedActive) {
+    constexpr int kMaxDuals = 16;  // distinct dual vertices kept (an MD vertex has few facets)
+    S duals[kMaxDuals][kMaxEnumeratedActive];
+    int nd = 0;
+    int sub[4];
+    for (int a = 0; a < na; ++a)
+      for (int b = a + 1; b < na; ++b)
+        for (int c = b + 1; c < na; ++c)
+          for (int e = c + 1; e < na; ++e) {
+            sub[0] = act[a], sub[1] = act[b], sub[2] = act[c], sub[3] = act[e];
+            lp.set_working(sub, 4);
+            if (!lp.basis_multipliers()) continue;
+            S mx = 0;
+            bool feasible = true;
+            for (int i = 0; i < 4; ++i) mx = lp.lambda[i] > mx ? lp.lambda[i] : mx;
+            for (int i = 0; i < 4; ++i) feasible = feasible && lp.lambda[i] >= -Tol::dual * mx;
+            if (!feasible || !(mx > 0)) continue;
+            S cand[kMaxEnumeratedActive];
+            for (int i = 0; i < na; ++i) cand[i] = 0;
+            const int pos[4] = {a, b, c, e};
+            for (int i = 0; i < 4; ++i) cand[pos[i]] = lp.lambda[i] > 0 ? lp.lambda[i] : S(0);
+            bool seen = false;
+            for (int q = 0; q < nd && !seen; ++q) {
+              S diff = 0;
+              for (int i = 0; i < na; ++i) diff = std::fmax(diff, std::fabs(duals[q][i] - cand[i]));
+              seen = diff <= 1e3 * Tol::dual * mx;
+            }
+            if (!seen && nd < kMaxDuals) {
+              for (int i = 0; i < na; ++i) duals[nd][i] = cand[i];
+              ++nd;
+            }
+          }
+    if (nd > 0) {
+      for (int j = 0; j < M; ++j) z[j] = 0;
+      for (int q = 0; q < nd; ++q)
+        for (int i = 0; i < na; ++i) z[act[i]] += duals[q][i] / S(nd);
+      if (nd > 1) res.flags |= kScaleDualSet;
+    }
+  }
+
+  // Gradient of s in the positions (the separating normal), from both bodies' multipliers.
+  Vec3 azc = Vec3::Zero(), azt = Vec3::Zero();
+  for (int j = 0; j < nc; ++j) azc += z[j] * Ac.row(j).transpose();
+  for (int j = 0; j < nt; ++j) azt += z[nc + j] * At.row(j).transpose();
+  const Vec3 grad = (Rt * azt - Rc * azc) / S(2);  // ds/dr_c = -R_c A_c' z_c = R_t A_t' z_t
+
+  // Non-unique contact point: centre of P* = {p : [p; s*] feasible} in the plane orthogonal to n.
+  Vec3 p = xs.template head<3>();
+  if ((face || na > 4 || lmin <= Tol::dual * lmax) && grad.norm() > 0) {
+    const Vec3 n = grad.normalized();
+    int axis = 0;  // the coordinate axis least aligned with n
+    for (int i = 1; i < 3; ++i)
+      if (std::fabs(n(i)) < std::fabs(n(axis))) axis = i;
+    const Vec3 u = n.cross(Vec3::Unit(axis)).normalized();
+    const Vec3 v = n.cross(u);
+    lp.rows = nc + nt + 1;
+    lp.g.row(nc + nt) << 0, 0, 0, 1;
+    lp.h(nc + nt) = sstar;
+    lp.prepare();
+    const int srow = nc + nt;
+    const Vec3 dirs[4] = {-u, u, -v, v};
+    Vec3 ext[4];
+    bool ok = true;
+    for (int q = 0; q < 4 && ok; ++q) {
+      lp.x = xs;
+      lp.set_working(&srow, 1);
+      lp.iterations = 0;
+      Vec4 c;
+      c << dirs[q], 0;
+      ok = lp.solve(c, max_iterations) == Status::kOptimal;
+      res.iterations += lp.iterations;
+      ext[q] = lp.x.template head<3>();
+    }
+    if (ok) {
+      const S umax = u.dot(ext[0]), umin = u.dot(ext[1]), vmax = v.dot(ext[2]),
+              vmin = v.dot(ext[3]);
+      const S scale = 1 + rel.norm();
+      if (umax - umin > Tol::active * scale || vmax - vmin > Tol::active * scale) {
+        Vec3 centre = p + u * ((umax + umin) / 2 - u.dot(p)) + v * ((vmax + vmin) / 2 - v.dot(p));
+        Vec4 xc;
+        xc << centre, sstar;
+        bool inside = true;
+        for (int j = 0; j < nc + nt && inside; ++j)
+          inside = lp.g.row(j).dot(xc.transpose()) - lp.h(j) <= 10 * lp.tol(j);
+        if (!inside) centre = (ext[0] + ext[1] + ext[2] + ext[3]) / S(4);
+        p = centre;
+        res.flags |= kScaleContactSet;
+      }
+    }
+  }
+
+  res.status = Status::kOptimal;
+  res.s = sstar;
+  res.witness = pose_c.position + p;
+  for (int j = 0; j < nc; ++j) res.z_chaser(j) = z[j];
+  for (int j = 0; j < nt; ++j) res.z_target(j) = z[nc + j];
+  res.ds_dr_chaser = grad;
+  res.ds_dr_target = -grad;
+  const Vec3 yc = Rc.transpose() * p;
+  const Vec3 yt = Rt.transpose() * (p - rel);
+  res.ds_dphi_chaser = azc.cross(yc);
+  res.ds_dphi_target = azt.cross(yt);
+  return res;
+}
+
+}  // namespace mpc3

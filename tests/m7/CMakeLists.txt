@@ -1,0 +1,53 @@
+# The C++ core tests on the Cortex-M7, run by CTest in QEMU mps2-an500 (the cross-compiling
+# emulator of toolchains/cortex-m7.cmake), each image linked with firmware/qemu's start-up and
+# malloc trap. Built from the same sources as the host tests (tests/cpp), plus a single-precision
+# test and images whose failure must reach CTest.
+set(host_tests ${PROJECT_SOURCE_DIR}/tests/cpp)
+set(MPC3_M7_TEST_TIMEOUT 900 CACHE STRING "Timeout of one M7 test in QEMU [s]")
+option(MPC3_M7_DEMO_FAILURE "Also register a failing M7 test without WILL_FAIL (CTest goes red)" OFF)
+
+function(mpc3_m7_test name)
+  cmake_parse_arguments(arg "" "" "SOURCES;DEFINITIONS" ${ARGN})
+  mpc3_qemu_executable(${name} ${arg_SOURCES})
+  target_include_directories(${name} PRIVATE ${host_tests})
+  target_compile_definitions(${name} PRIVATE ${arg_DEFINITIONS})
+  target_compile_options(${name} PRIVATE ${MPC3_WARNINGS} -Wno-conversion)
+endfunction()
+
+# The host's C++ tests, same sources (double; test_controller also runs Controller<3,3,float>).
+foreach(t test_chebyshev test_active_set test_controller test_discrete)
+  mpc3_m7_test(m7_${t} SOURCES ${host_tests}/${t}.cpp)
+  add_test(NAME m7_${t} COMMAND m7_${t})
+  set_tests_properties(m7_${t} PROPERTIES TIMEOUT ${MPC3_M7_TEST_TIMEOUT}
+                       FAIL_REGULAR_EXPRESSION "malloc trap|\\[m7\\] (exception|abort|assert)")
+endforeach()
+
+# Single precision: the dense QP, the controller and the discrete baseline in float against double.
+mpc3_m7_test(m7_test_float SOURCES test_float.cpp)
+add_test(NAME m7_test_float COMMAND m7_test_float)
+set_tests_properties(m7_test_float PROPERTIES TIMEOUT ${MPC3_M7_TEST_TIMEOUT}
+                     FAIL_REGULAR_EXPRESSION "malloc trap|\\[m7\\] (exception|abort|assert)")
+
+# Failure paths. m7_fails_check is a plain CTest test marked WILL_FAIL: a failing CHECK gives a
+# non-zero exit status through QEMU. The expect_* tests also pin the exit status and the message
+# of each trap (1 CHECK, 3 malloc trap, 4 fault).
+set(kinds check malloc new fault)
+set(codes 1 3 3 4)
+set(messages "traps: 1 passed, 1 failed" "malloc trap: malloc\\(24\\)" "malloc trap: operator new\\[\\]\\(24\\)"
+             "\\[m7\\] exception 6 at pc [0-9a-f]+ \\(lr [0-9a-f]+\\): CFSR 00010000")
+string(REPLACE ";" "|" emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
+foreach(i RANGE 3)
+  list(GET kinds ${i} kind)
+  list(GET codes ${i} code)
+  list(GET messages ${i} message)
+  math(EXPR k "${i} + 1")
+  mpc3_m7_test(m7_fails_${kind} SOURCES traps.cpp DEFINITIONS MPC3_TRAP_KIND=${k})
+  add_test(NAME m7_expect_${kind}
+           COMMAND ${CMAKE_COMMAND} -DEMULATOR=${emulator} -DIMAGE=$<TARGET_FILE:m7_fails_${kind}>
+                   -DEXIT=${code} -DEXPECT=${message} -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+endforeach()
+add_test(NAME m7_fails_check COMMAND m7_fails_check)
+set_tests_properties(m7_fails_check PROPERTIES WILL_FAIL TRUE)
+if(MPC3_M7_DEMO_FAILURE)
+  add_test(NAME m7_demo_failure COMMAND m7_fails_check)
+endif()
