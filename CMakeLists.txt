@@ -82,7 +82,7 @@ if(MPC3_BUILD_C_API)
   endforeach()
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mpc3_sizes.inc CONTENT "${sizes_inc}")
 
-  add_library(mpc3_c SHARED src/mpc3_c.cpp)
+  add_library(mpc3_c SHARED src/mpc3_c.cpp src/scale_factor_c.cpp)
   foreach(obj IN LISTS instance_objects)
     target_link_libraries(${obj} PRIVATE mpc3)
     target_include_directories(${obj} PRIVATE src)

@@ -169,6 +169,86 @@ MPC3_API void mpc3_qp_reset(mpc3_qp *qp);
  * setup, for a non-finite f, or for bounds with NaN, lo > hi, lo = +inf or hi = -inf. */
 MPC3_API mpc3_status mpc3_qp_solve(mpc3_qp *qp, const double *f, const double *lo, const double *hi,
                                    double *x_out, double *lambda_out, int *iterations_out);
+/* ---- keep-out: the minimum common scaling factor of two convex polytopes ----------------
+ * A body is the convex polytope {y : A y <= b} in its own frame (A: faces x 3 row-major, b:
+ * faces), with b > 0 (the body origin, the scaling centre, strictly inside), bounded, and
+ * MPC3_MIN_FACES..MPC3_MAX_FACES faces. Its pose puts body point y at r + R y in the world.
+ * Rows are normalised to unit normals (b then is the distance of a face from the origin); the
+ * multipliers z refer to the normalised rows, in the given order.
+ *
+ * The scale factor is the LP in x = [p; s]
+ *     min s  s.t.  A_i R_i'(p - r_i) <= s b_i,  i = chaser c, target t:
+ * s > 1 separated, s < 1 overlapping, s = 1 touching. With the dual z >= 0 (sum z_j b_j = 1):
+ *     ds/dr_c = -R_c A_c' z_c = -ds/dr_t                      (world frame)
+ *     ds/dphi_c = (A_c' z_c) x R_c'(p* - r_c), R_c <- R_c Exp(phi)   (body frame; same for t).
+ * Degenerate cases (see include/mpc3/scale_factor.hpp): coincident origins give s = 0 and zero
+ * gradients (MPC3_SCALE_COINCIDENT); a non-unique dual (the centre line through an edge or vertex
+ * of the Minkowski difference) gives the average of the optimal basic duals, i.e. the average of
+ * the adjacent facets' gradients (MPC3_SCALE_DUAL_SET); a non-unique contact point (parallel
+ * faces) gives the centre of the contact set as p*, so ds/dphi is the symmetric derivative for
+ * a centrally symmetric contact set (MPC3_SCALE_CONTACT_SET). */
+enum {
+  MPC3_MIN_FACES = 4,            /* a bounded polytope in R^3 has at least 4 faces */
+  MPC3_MAX_FACES = 32,           /* faces per body compiled into the library */
+  MPC3_SCALE_COINCIDENT = 1,     /* flag: r_c = r_t, s = 0, zero gradients and z */
+  MPC3_SCALE_DUAL_SET = 2,       /* flag: z averaged over the optimal basic duals */
+  MPC3_SCALE_CONTACT_SET = 4,    /* flag: p* is the centre of a non-unique contact set */
+  MPC3_SCALE_MAX_ITERATIONS = 100 /* active-set changes allowed per LP */
+};
+
+/* A validated polytope: num_faces unit normals (normals[3j..3j+2]) and offsets; rows beyond
+ * num_faces are zero. */
+typedef struct mpc3_polytope {
+  int num_faces;
+  double normals[MPC3_MAX_FACES * 3];
+  double offsets[MPC3_MAX_FACES];
+} mpc3_polytope;
+
+/* Checks and normalises faces half-spaces A y <= b into out. MPC3_INVALID_DATA (out unchanged)
+ * for a face count out of range, a non-finite entry, a zero normal, b_j <= 0, or an unbounded
+ * polytope (the normals do not positively span R^3, to a tolerance of 1e-9). */
+MPC3_API mpc3_status mpc3_polytope_from_halfspaces(const double *A, const double *b, int faces,
+                                                    mpc3_polytope *out);
+/* The box |y_i| <= h_i (h_i > 0, finite), faces in the order +x, -x, +y, -y, +z, -z. */
+MPC3_API mpc3_status mpc3_polytope_box(const double *half_extents, mpc3_polytope *out);
+
+typedef struct mpc3_scale_factor_result {
+  int status;                  /* an mpc3_status: MPC3_OPTIMAL, ITERATION_LIMIT, NUMERICAL_FAILURE */
+  double s;                    /* s*, NaN unless optimal */
+  double p[3];                 /* witness p*, world frame (NaN unless optimal) */
+  double dr_c[3], dr_t[3];     /* ds/dr_c = -ds/dr_t, world frame */
+  double dphi_c[3], dphi_t[3]; /* ds/dphi for R <- R Exp(phi), each body's frame */
+  double z_c[MPC3_MAX_FACES];  /* chaser multipliers (first faces_c used, the rest 0) */
+  double z_t[MPC3_MAX_FACES];  /* target multipliers */
+  int iterations;              /* active-set changes, all LPs together */
+  unsigned flags;              /* MPC3_SCALE_* flags */
+} mpc3_scale_factor_result;
+
+/* s* and its gradients. pose_i: 7 doubles, position (3) then a unit Hamilton quaternion
+ * w, x, y, z (body to world; | |q| - 1 | <= 1e-6, then normalised). Returns MPC3_INVALID_DATA
+ * (out unchanged) for an invalid polytope (as mpc3_polytope_from_halfspaces), a non-finite pose
+ * or a non-unit quaternion; MPC3_NULL_ARGUMENT for a NULL pointer; otherwise the solver's status,
+ * also in out->status (MPC3_ITERATION_LIMIT or MPC3_NUMERICAL_FAILURE leave s and p NaN and the
+ * gradients zero). */
+MPC3_API mpc3_status mpc3_scale_factor(const double *A_c, const double *b_c, int faces_c,
+                                       const double *pose_c, const double *A_t,
+                                       const double *b_t, int faces_t, const double *pose_t,
+                                       mpc3_scale_factor_result *out);
+/* The same with position (3) and a rotation matrix (9, row-major, body to world; orthonormal
+ * to 1e-6 with determinant > 0) per body. */
+MPC3_API mpc3_status mpc3_scale_factor_rotation(const double *A_c, const double *b_c, int faces_c,
+                                                const double *position_c,
+                                                const double *rotation_c, const double *A_t,
+                                                const double *b_t, int faces_t,
+                                                const double *position_t,
+                                                const double *rotation_t,
+                                                mpc3_scale_factor_result *out);
+/* The same for validated polytopes (from mpc3_polytope_*), poses as in mpc3_scale_factor. */
+MPC3_API mpc3_status mpc3_scale_factor_polytopes(const mpc3_polytope *chaser,
+                                                 const double *pose_c,
+                                                 const mpc3_polytope *target,
+                                                 const double *pose_t,
+                                                 mpc3_scale_factor_result *out);
 /* MPC3_CDEF_END */
 
 #ifdef __cplusplus

@@ -27,6 +27,7 @@ from ._core import (
     supported_sizes,
 )
 from ._ffi import LibraryNotFoundError, header_path, library_path
+from ._keepout import Polytope, ScaleFactorResult, scale_factor
 from ._options import Options, Status
 
 __version__ = "0.1.0"
@@ -37,9 +38,11 @@ __all__ = [
     "DiscreteStepResult",
     "LibraryNotFoundError",
     "Options",
+    "Polytope",
     "QpData",
     "QpResult",
     "QpSolver",
+    "ScaleFactorResult",
     "Status",
     "StepResult",
     "header_path",
@@ -47,6 +50,7 @@ __all__ = [
     "max_qp_rows",
     "max_qp_variables",
     "operators",
+    "scale_factor",
     "supported_discrete_sizes",
     "supported_sizes",
 ]
