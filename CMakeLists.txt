@@ -47,6 +47,15 @@ if(CMAKE_CROSSCOMPILING)
     add_subdirectory(firmware/qemu)
     add_subdirectory(tests/m7)
   endif()
+  # Instruction-count benchmark in QEMU (bench/m7, make bench-m7); off so that make test's M7
+  # build does not grow.
+  option(MPC3_BUILD_M7_BENCH "Build the Cortex-M7 instruction-count benchmark images (bench/m7)" OFF)
+  if(MPC3_BUILD_M7_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/m7/CMakeLists.txt)
+    if(NOT MPC3_BUILD_TESTS)
+      add_subdirectory(firmware/qemu)
+    endif()
+    add_subdirectory(bench/m7)
+  endif()
   return()
 endif()
 # ---- end of the cross build ------------------------------------------------------------------

@@ -4,6 +4,7 @@
 #   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
 #   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
 #   make bench  native step time against DAQP (bench/README.md)
+#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7 (bench/m7/README.md)
 #   make clean  build trees and caches (make distclean also removes .venv)
 
 SHELL       := /bin/bash
@@ -41,7 +42,7 @@ export CMAKE_CXX_COMPILER_LAUNCHER := ccache
 export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
-.PHONY: test demo bench clean distclean system venv install cpp-test m7-test py-test
+.PHONY: test demo bench bench-m7 clean distclean system venv install cpp-test m7-test py-test
 
 test: install cpp-test m7-test py-test
 
@@ -51,6 +52,10 @@ demo: install
 # Native step time of Controller<3,3> and <8,6> against DAQP in the same run (bench/README.md).
 bench: system
 	"$(ROOT)/bench/run.sh"
+
+# Guest instructions (not cycles) per step and RAM on the emulated Cortex-M7 (bench/m7/README.md).
+bench-m7: system venv
+	BUILD_DIR="$(BUILD_DIR)/m7-bench" JOBS=1 PLOTS=1 "$(ROOT)/bench/m7/run.sh"
 
 # ---- set-up -------------------------------------------------------------------------------
 # Debian packages: `apt-get update` once and `apt-get install` only when something is missing.

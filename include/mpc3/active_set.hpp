@@ -216,20 +216,13 @@ class ActiveSetSolver {
     const int m = num_active_;
     const int s = side == 0 ? 1 : side;
     const S nrm = rows.inner(row, s, row, s);
+    for (int k = 0; k < m; ++k) work_[k] = rows.inner(row_[k], side_[k] == 0 ? 1 : side_[k], row, s);
+    forward(work_);  // y = L^-1 r
     S pivot = nrm;
-    for (int k = 0; k < m; ++k) {
-      S y = rows.inner(row_[k], side_[k] == 0 ? 1 : side_[k], row, s);
-      for (int j = 0; j < k; ++j) y -= L(k, j) * work_[j];
-      work_[k] = y;  // y = L^-1 r
-    }
     for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
     if (m >= rows.vars() || !(pivot > SolverTolerances<S>::pivot * nrm)) {
-      // ray = -G^-1 r = -L^-T D^-1 y
-      for (int k = m - 1; k >= 0; --k) {
-        S z = work_[k] / d_[k];
-        for (int i = k + 1; i < m; ++i) z -= L(i, k) * ray_[i];
-        ray_[k] = z;
-      }
+      for (int k = 0; k < m; ++k) ray_[k] = work_[k];
+      backward(ray_);  // G^-1 r = L^-T D^-1 y
       for (int k = 0; k < m; ++k) ray_[k] = -ray_[k];
       return false;
     }
@@ -284,19 +277,24 @@ class ActiveSetSolver {
       if (append(rows, row[k], side[k])) lambda_[num_active_ - 1] = lam[k];
   }
 
+  // x <- L^-1 x and x <- L^-T D^-1 x, in place: with both, x <- (E_W E_W')^-1 x.
+  void forward(S* x) const {
+    for (int k = 0; k < num_active_; ++k)
+      for (int j = 0; j < k; ++j) x[k] -= L(k, j) * x[j];
+  }
+  void backward(S* x) const {
+    for (int k = num_active_ - 1; k >= 0; --k) {
+      x[k] /= d_[k];
+      for (int i = k + 1; i < num_active_; ++i) x[k] -= L(i, k) * x[i];
+    }
+  }
+
   // lambda* = -(E_W E_W')^-1 d_W
   void solve_kkt(const S* lo, const S* hi) {
-    const int m = num_active_;
-    for (int k = 0; k < m; ++k) {
-      S z = -bound_of(side_[k], lo[row_[k]], hi[row_[k]]);
-      for (int j = 0; j < k; ++j) z -= L(k, j) * work_[j];
-      work_[k] = z;
-    }
-    for (int k = m - 1; k >= 0; --k) {
-      S z = work_[k] / d_[k];
-      for (int i = k + 1; i < m; ++i) z -= L(i, k) * lambda_star_[i];
-      lambda_star_[k] = z;
-    }
+    for (int k = 0; k < num_active_; ++k)
+      lambda_star_[k] = -bound_of(side_[k], lo[row_[k]], hi[row_[k]]);
+    forward(lambda_star_);
+    backward(lambda_star_);
   }
 
   // One step of iterative refinement: lambda += G^-1 (E u - d), u = -E' lambda.
@@ -304,15 +302,10 @@ class ActiveSetSolver {
     const int m = num_active_;
     for (int k = 0; k < m; ++k) {
       const int s = side_[k] == 0 ? 1 : side_[k];
-      S z = rows.dot(row_[k], s, u_) - bound_of(s, lo[row_[k]], hi[row_[k]]);
-      for (int j = 0; j < k; ++j) z -= L(k, j) * work_[j];
-      work_[k] = z;
+      lambda_star_[k] = rows.dot(row_[k], s, u_) - bound_of(s, lo[row_[k]], hi[row_[k]]);
     }
-    for (int k = m - 1; k >= 0; --k) {
-      S z = work_[k] / d_[k];
-      for (int i = k + 1; i < m; ++i) z -= L(i, k) * lambda_star_[i];
-      lambda_star_[k] = z;
-    }
+    forward(lambda_star_);
+    backward(lambda_star_);
     for (int k = 0; k < m; ++k) lambda_[k] += lambda_star_[k];
     primal_from_multipliers(rows);
   }

@@ -1,0 +1,52 @@
+# Instruction-count benchmark on the emulated Cortex-M7 (bench/m7/README.md). Cross builds only,
+# added by the top-level CMakeLists.txt when MPC3_BUILD_M7_BENCH is ON. One image per configuration:
+#   m7_bench_baseline_q<Q>                       the loop without a controller (RAM baseline)
+#   m7_bench_ctl_<N>_<Q>_<double|float>          mpc3::Controller<N, Q, Scalar>
+#   m7_bench_dmpc_<P>_<Q>_<double|float>         mpc3::DiscreteMpc<P, Q, Scalar>
+# Lists of "N:Q:scalar" and "P:Q:scalar" choose the configurations (default: N = 3..8, Q = 1..6 in
+# double and float; P = 5..80 for Q = 3 and P = 5..40 for Q = 6 in double, P = 5..40 for Q = 3 in float).
+set(MPC3_M7_BENCH_CONTROLLERS "3:1:double;3:2:double;3:3:double;3:4:double;3:5:double;3:6:double;4:1:double;4:2:double;4:3:double;4:4:double;4:5:double;4:6:double;5:1:double;5:2:double;5:3:double;5:4:double;5:5:double;5:6:double;6:1:double;6:2:double;6:3:double;6:4:double;6:5:double;6:6:double;7:1:double;7:2:double;7:3:double;7:4:double;7:5:double;7:6:double;8:1:double;8:2:double;8:3:double;8:4:double;8:5:double;8:6:double;3:1:float;3:2:float;3:3:float;3:4:float;3:5:float;3:6:float;4:1:float;4:2:float;4:3:float;4:4:float;4:5:float;4:6:float;5:1:float;5:2:float;5:3:float;5:4:float;5:5:float;5:6:float;6:1:float;6:2:float;6:3:float;6:4:float;6:5:float;6:6:float;7:1:float;7:2:float;7:3:float;7:4:float;7:5:float;7:6:float;8:1:float;8:2:float;8:3:float;8:4:float;8:5:float;8:6:float" CACHE STRING
+    "Controller<N,Q,Scalar> images of the M7 benchmark, as N:Q:scalar")
+set(MPC3_M7_BENCH_DISCRETE "5:3:double;10:3:double;20:3:double;40:3:double;60:3:double;80:3:double;5:6:double;10:6:double;20:6:double;40:6:double;5:3:float;10:3:float;20:3:float;40:3:float" CACHE STRING
+    "DiscreteMpc<P,Q,Scalar> images of the M7 benchmark, as P:Q:scalar")
+set(MPC3_M7_BENCH_STEPS 400 CACHE STRING "Closed-loop steps per pass of the M7 benchmark")
+
+set(bench_images "")
+function(mpc3_m7_bench name)
+  mpc3_qemu_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/bench_m7.cpp)
+  target_compile_definitions(${name} PRIVATE ${ARGN} MPC3_BENCH_STEPS=${MPC3_M7_BENCH_STEPS})
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  set(bench_images ${bench_images} ${name} PARENT_SCOPE)
+endfunction()
+
+set(bench_qs "")
+foreach(c IN LISTS MPC3_M7_BENCH_CONTROLLERS)
+  string(REPLACE ":" ";" f "${c}")
+  list(GET f 0 n)
+  list(GET f 1 q)
+  list(GET f 2 s)
+  mpc3_m7_bench(m7_bench_ctl_${n}_${q}_${s} MPC3_BENCH_KIND=1 MPC3_BENCH_N=${n} MPC3_BENCH_Q=${q}
+                MPC3_BENCH_SCALAR=${s})
+  list(APPEND bench_qs "${q}:${s}")
+endforeach()
+foreach(c IN LISTS MPC3_M7_BENCH_DISCRETE)
+  string(REPLACE ":" ";" f "${c}")
+  list(GET f 0 p)
+  list(GET f 1 q)
+  list(GET f 2 s)
+  mpc3_m7_bench(m7_bench_dmpc_${p}_${q}_${s} MPC3_BENCH_KIND=2 MPC3_BENCH_P=${p} MPC3_BENCH_Q=${q}
+                MPC3_BENCH_SCALAR=${s})
+  list(APPEND bench_qs "${q}:${s}")
+endforeach()
+# One baseline per axis count and scalar (the plant state and the PD law are Q-sized).
+list(REMOVE_DUPLICATES bench_qs)
+foreach(qs IN LISTS bench_qs)
+  string(REPLACE ":" ";" f "${qs}")
+  list(GET f 0 q)
+  list(GET f 1 s)
+  mpc3_m7_bench(m7_bench_baseline_${q}_${s} MPC3_BENCH_KIND=0 MPC3_BENCH_Q=${q} MPC3_BENCH_SCALAR=${s})
+endforeach()
+
+# The list of images for bench/m7/run.sh.
+string(REPLACE ";" "\n" bench_list "${bench_images}")
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/images.txt CONTENT "${bench_list}\n")

@@ -1,0 +1,235 @@
+// Instruction-count benchmark on the emulated Cortex-M7 (QEMU mps2-an500, -icount shift=0).
+// One image per configuration, chosen at compile time:
+//   MPC3_BENCH_KIND 0: baseline (the same loop and bookkeeping, a PD law instead of a controller)
+//                   1: mpc3::Controller<MPC3_BENCH_N, MPC3_BENCH_Q, MPC3_BENCH_SCALAR>
+//                   2: mpc3::DiscreteMpc<MPC3_BENCH_P, MPC3_BENCH_Q, MPC3_BENCH_SCALAR>
+// The closed loop: a Q-axis double integrator, docking-like soft limits |u| <= 0.01 (softness 0.01),
+// |v| <= 0.02 (softness 0.1), horizon 10 s, Ts 0.5 s, a target change half way, a small
+// deterministic velocity disturbance. Pass 1 steps warm (the default), pass 2 replays the loop with
+// reset() before every step() (cold). step() alone is timed.
+//
+// The clock: SysTick on the processor clock, which QEMU's mps2-an500 runs at 25 MHz; under
+// -icount shift=0 one guest instruction is 1 ns of virtual time, so one tick should be 40
+// instructions. The image measures the ratio itself on a loop of known length (2 instructions per
+// iteration) and converts ticks with it. Resolution: one tick. Instruction counts are not cycles.
+//
+// Output: one JSON line on the semihosting console, starting with "BENCH ".
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+
+#ifndef MPC3_BENCH_KIND
+#define MPC3_BENCH_KIND 1
+#endif
+#ifndef MPC3_BENCH_SCALAR
+#define MPC3_BENCH_SCALAR double
+#endif
+#ifndef MPC3_BENCH_Q
+#define MPC3_BENCH_Q 3
+#endif
+#ifndef MPC3_BENCH_STEPS
+#define MPC3_BENCH_STEPS 400
+#endif
+#define MPC3_STR2(x) #x
+#define MPC3_STR(x) MPC3_STR2(x)
+
+#if MPC3_BENCH_KIND == 1
+#include <mpc3/controller.hpp>
+#elif MPC3_BENCH_KIND == 2
+#include <mpc3/discrete_mpc.hpp>
+#else
+#include <mpc3/options.hpp>
+#include <mpc3/status.hpp>
+#endif
+
+extern "C" std::uint32_t __stack_limit__[];
+
+namespace {
+
+using Scalar = MPC3_BENCH_SCALAR;
+constexpr int Q = MPC3_BENCH_Q;
+constexpr int kSteps = MPC3_BENCH_STEPS;
+using Axes = Eigen::Matrix<Scalar, Q, 1>;
+
+#if MPC3_BENCH_KIND == 1
+using Mpc = mpc3::Controller<MPC3_BENCH_N, Q, Scalar>;
+#elif MPC3_BENCH_KIND == 2
+using Mpc = mpc3::DiscreteMpc<MPC3_BENCH_P, Q, Scalar>;
+#else
+// The baseline: no controller, a PD law with the same interface.
+struct Mpc {
+  struct Result {
+    mpc3::Status status = mpc3::Status::kOptimal;
+    Axes control;
+    int iterations = 0;
+  };
+  mpc3::Status configure(const mpc3::Options<Q, Scalar>&) { return mpc3::Status::kOptimal; }
+  Result step(const Axes& x, const Axes& v, const Axes& t) {
+    Result r;
+    r.control = (Scalar(-0.01) * (x - t) - Scalar(0.2) * v).cwiseMax(Scalar(-0.01)).cwiseMin(Scalar(0.01));
+    return r;
+  }
+  void reset() {}
+};
+#endif
+
+Mpc mpc;  // static: in .bss (plus .data), counted by the size difference to the baseline
+std::uint32_t warm_ticks[kSteps], cold_ticks[kSteps];
+int warm_iterations[kSteps];
+
+// ---- SysTick (24-bit down-counter on the processor clock) ---------------------------------------
+volatile std::uint32_t& reg(std::uintptr_t a) { return *reinterpret_cast<volatile std::uint32_t*>(a); }
+constexpr std::uintptr_t kCsr = 0xE000E010, kRvr = 0xE000E014, kCvr = 0xE000E018;
+void systick_start() {
+  reg(kCsr) = 0;
+  reg(kRvr) = 0x00FFFFFF;
+  reg(kCvr) = 0;
+  reg(kCsr) = 0x5;  // ENABLE | CLKSOURCE (processor clock), no interrupt
+}
+inline std::uint32_t now() {
+  std::uint32_t v = reg(kCvr);
+  asm volatile("" ::: "memory");
+  return v;
+}
+inline std::uint32_t elapsed(std::uint32_t start, std::uint32_t end) { return (start - end) & 0x00FFFFFF; }
+
+[[gnu::noinline]] void known_loop(std::uint32_t n) {
+  asm volatile(
+      "1: subs %0, %0, #1\n"
+      "   bne 1b\n"
+      : "+r"(n)::"cc");
+}
+
+// ---- stack painting of the region below main's frame ----------------------------------------------
+constexpr std::uint32_t kPaint = 0xC5AC5AC5u;  // the start-up's pattern: its exit line stays meaningful
+std::uint32_t* paint_top;
+[[gnu::noinline]] void paint_stack() {
+  std::uint32_t sp;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  paint_top = reinterpret_cast<std::uint32_t*>(sp) - 32;  // leave this frame alone
+  for (std::uint32_t* p = __stack_limit__; p < paint_top; ++p) *p = kPaint;
+}
+std::uint32_t stack_used() {  // bytes below paint_top ever written, plus the 128-byte margin
+  const std::uint32_t* p = __stack_limit__;
+  while (p < paint_top && *p == kPaint) ++p;
+  return std::uint32_t(reinterpret_cast<const char*>(paint_top) - reinterpret_cast<const char*>(p)) + 128;
+}
+
+std::uint32_t rng_state = 12345;
+Scalar disturbance() {  // uniform in [-1e-4, 1e-4], deterministic
+  rng_state = rng_state * 1664525u + 1013904223u;
+  return Scalar((double(rng_state >> 8) / double(1u << 24) * 2 - 1) * 1e-4);
+}
+
+mpc3::Options<Q, Scalar> docking() {
+  mpc3::Options<Q, Scalar> o;
+  o.horizon = 10;
+  o.u_min.setConstant(Scalar(-0.01)), o.u_max.setConstant(Scalar(0.01)), o.u_softness.setConstant(Scalar(0.01));
+  o.v_min.setConstant(Scalar(-0.02)), o.v_max.setConstant(Scalar(0.02)), o.v_softness.setConstant(Scalar(0.1));
+  return o;
+}
+
+struct PassResult {
+  int not_optimal = 0;
+  long iterations = 0;
+  double final_error = 0;
+};
+
+PassResult run_pass(bool cold, std::uint32_t* ticks) {
+  PassResult pr;
+  const Scalar x0[6] = {Scalar(1.0), Scalar(-0.6), Scalar(0.3), Scalar(0.8), Scalar(-0.4), Scalar(0.5)};
+  Axes x, v = Axes::Zero(), target = Axes::Zero();
+  for (int a = 0; a < Q; ++a) x(a) = x0[a % 6];
+  if (Q > 1) v(1) = Scalar(0.01);
+  rng_state = 12345;
+  mpc.reset();
+  for (int k = 0; k < kSteps; ++k) {
+    if (cold) mpc.reset();
+    const std::uint32_t t0 = now();
+    const auto r = mpc.step(x, v, target);
+    const std::uint32_t t1 = now();
+    ticks[k] = elapsed(t0, t1);
+    if (!cold) warm_iterations[k] = r.iterations;
+    pr.iterations += r.iterations;
+    if (r.status != mpc3::Status::kOptimal) ++pr.not_optimal;
+    const Scalar ts = Scalar(0.5);
+    x += ts * v + Scalar(0.5) * ts * ts * r.control;
+    v += ts * r.control;
+    for (int a = 0; a < Q; ++a) v(a) += disturbance();
+    if (k == kSteps / 2)
+      for (int a = 0; a < Q; ++a) target(a) = (a % 2 == 0) ? Scalar(0.5) : Scalar(-0.5);
+  }
+  pr.final_error = double((x - target).norm());
+  return pr;
+}
+
+}  // namespace
+
+int main() {
+  systick_start();
+  // Ticks to instructions: a loop of 2 instructions per iteration (plus call overhead).
+  constexpr std::uint32_t kLoop = 1000000;
+  std::uint32_t t0 = now();
+  known_loop(kLoop);
+  std::uint32_t t1 = now();
+  const std::uint32_t loop_ticks = elapsed(t0, t1);
+  const double ratio = 2.0 * kLoop / double(loop_ticks);
+  // Overhead of an empty timed region (ticks), the smallest of a few.
+  std::uint32_t overhead = 0xFFFFFF;
+  for (int i = 0; i < 8; ++i) {
+    t0 = now();
+    t1 = now();
+    overhead = std::min(overhead, elapsed(t0, t1));
+  }
+
+  paint_stack();
+  const bool configured = mpc.configure(docking()) == mpc3::Status::kOptimal;
+  const std::uint32_t stack_configure = stack_used();
+  paint_stack();
+  const PassResult warm = run_pass(false, warm_ticks);
+  const PassResult cold = run_pass(true, cold_ticks);
+  const std::uint32_t stack_step = stack_used();
+
+  // Warm statistics over steps 1.. (step 0 follows configure/reset: it is cold).
+  double sum = 0;
+  std::uint32_t worst = 0, cold_worst = 0;
+  int worst_at = 0;
+  double cold_sum = 0;
+  for (int k = 1; k < kSteps; ++k) {
+    sum += warm_ticks[k];
+    if (warm_ticks[k] > worst) worst = warm_ticks[k], worst_at = k;
+  }
+  for (int k = 0; k < kSteps; ++k) cold_sum += cold_ticks[k], cold_worst = std::max(cold_worst, cold_ticks[k]);
+  const std::uint32_t first = warm_ticks[0];
+  std::sort(warm_ticks + 1, warm_ticks + kSteps);
+  const double median = kSteps % 2 == 0 ? warm_ticks[kSteps / 2]
+                                        : 0.5 * (warm_ticks[kSteps / 2] + warm_ticks[kSteps / 2 + 1]);
+  long warm_iters = 0;
+  int max_iters = 0;
+  for (int k = 1; k < kSteps; ++k) warm_iters += warm_iterations[k], max_iters = std::max(max_iters, warm_iterations[k]);
+  const double n_warm = kSteps - 1;
+  auto ins = [&](double ticks) { return ticks * ratio; };
+
+#if MPC3_BENCH_KIND == 1
+  std::printf("BENCH {\"kind\":\"controller\",\"n\":%d,\"q\":%d,", MPC3_BENCH_N, Q);
+#elif MPC3_BENCH_KIND == 2
+  std::printf("BENCH {\"kind\":\"discrete\",\"p\":%d,\"q\":%d,", MPC3_BENCH_P, Q);
+#else
+  std::printf("BENCH {\"kind\":\"baseline\",\"q\":%d,", Q);
+#endif
+  std::printf("\"scalar\":\"%s\",\"configured\":%s,\"steps\":%d,\"sizeof\":%u,", MPC3_STR(MPC3_BENCH_SCALAR),
+              configured ? "true" : "false", kSteps, unsigned(sizeof(Mpc)));
+  std::printf("\"instructions_per_tick\":%.4f,\"timer_overhead_ticks\":%u,", ratio, unsigned(overhead));
+  std::printf("\"warm_mean_instructions\":%.0f,\"warm_median_instructions\":%.0f,\"warm_worst_instructions\":%.0f,"
+              "\"warm_worst_step\":%d,\"first_step_instructions\":%.0f,",
+              ins(sum / n_warm), ins(median), ins(worst), worst_at, ins(first));
+  std::printf("\"cold_mean_instructions\":%.0f,\"cold_worst_instructions\":%.0f,",
+              ins(cold_sum / kSteps), ins(cold_worst));
+  std::printf("\"warm_mean_iterations\":%.3f,\"warm_max_iterations\":%d,\"cold_mean_iterations\":%.3f,",
+              double(warm_iters) / n_warm, max_iters, double(cold.iterations) / kSteps);
+  std::printf("\"not_optimal_warm\":%d,\"not_optimal_cold\":%d,\"final_error_warm\":%.3e,",
+              warm.not_optimal, cold.not_optimal, warm.final_error);
+  std::printf("\"stack_configure_bytes\":%u,\"stack_step_bytes\":%u}\n", unsigned(stack_configure),
+              unsigned(stack_step));
+  return configured && warm.not_optimal == 0 ? 0 : 1;
+}

@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""Collects the M7 benchmark images' output (bench/m7/run.sh) into results.json and prints the
+table beside DESIGN.md section 3's targets. Instruction counts are guest instructions under
+QEMU -icount shift=0, not cycles.
+
+usage: report.py images.txt RAW_DIR results.json [--plots]"""
+import json
+import os
+import re
+import sys
+
+# DESIGN.md section 3 (targets), keyed by (kind, n, q, scalar); RAM in bytes.
+TARGETS = {
+    ("controller", 3, 3, "double"): {"warm_mean": 2500, "warm_worst": 8000, "static_ram": 4096},
+    ("controller", 8, 6, "double"): {"warm_worst": 200000, "static_ram": 32768},
+}
+TEENSY_RAM = 512 * 1024  # Teensy 4.1: ITCM + DTCM share 512 KB (OCRAM another 512 KB)
+
+
+def load(images, raw):
+    rows = {}
+    for image in images:
+        out = open(os.path.join(raw, image + ".out"), errors="replace").read()
+        rc = int(open(os.path.join(raw, image + ".rc")).read().strip() or -1)
+        sizes = dict(line.split() for line in open(os.path.join(raw, image + ".size")) if line.strip())
+        m = re.search(r"^BENCH (\{.*\})\s*$", out, re.M)
+        r = json.loads(m.group(1)) if m else {"kind": "failed"}
+        r["image"] = image
+        r["exit"] = rc
+        r["data_bytes"] = int(sizes.get(".data", 0))
+        r["bss_bytes"] = int(sizes.get(".bss", 0))
+        s = re.search(r"stack high-water (\d+) of (\d+) bytes", out)
+        if s:
+            r["stack_total_bytes"] = int(s.group(1))  # from the stack top, since the last repaint
+        if not m:
+            r["error"] = out.strip().splitlines()[-3:]
+        rows[image] = r
+    base = {}
+    for r in rows.values():
+        if r["kind"] == "baseline":
+            base[(r["q"], r["scalar"])] = r
+    for r in rows.values():
+        if r["kind"] in ("controller", "discrete"):
+            b = base.get((r["q"], r["scalar"]))
+            if b:
+                r["static_ram_bytes"] = r["data_bytes"] + r["bss_bytes"] - b["data_bytes"] - b["bss_bytes"]
+                r["stack_step_net_bytes"] = r["stack_step_bytes"] - b["stack_step_bytes"]
+                r["ram_total_bytes"] = r["static_ram_bytes"] + max(
+                    r["stack_step_net_bytes"], r["stack_configure_bytes"])
+    return list(rows.values())
+
+
+def fmt(x):
+    return "-" if x is None else f"{x:,.0f}"
+
+
+def table(results):
+    ctl = sorted((r for r in results if r["kind"] == "controller"),
+                 key=lambda r: (r["scalar"] != "double", r["n"], r["q"]))
+    dmp = sorted((r for r in results if r["kind"] == "discrete"),
+                 key=lambda r: (r["scalar"] != "double", r["q"], r["p"]))
+    head = ("| configuration | warm mean | warm median | warm worst | cold worst | iter/step warm | "
+            "static RAM B | stack step B | stack configure B | target |")
+    print("Guest instructions per step() under QEMU -icount shift=0 (instructions, NOT cycles); "
+          "RAM in bytes.\n")
+    print(head)
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for r in ctl + dmp:
+        if r["kind"] == "controller":
+            name = f"Controller<{r['n']},{r['q']},{r['scalar']}>"
+            key = ("controller", r["n"], r["q"], r["scalar"])
+        else:
+            name = f"DiscreteMpc<{r['p']},{r['q']},{r['scalar']}>"
+            key = None
+        t = TARGETS.get(key, {})
+        tgt = []
+        if "warm_mean" in t:
+            tgt.append(f"mean <= {t['warm_mean']:,} ({'ok' if r['warm_mean_instructions'] <= t['warm_mean'] else 'MISSED'})")
+        if "warm_worst" in t:
+            tgt.append(f"worst <= {t['warm_worst']:,} ({'ok' if r['warm_worst_instructions'] <= t['warm_worst'] else 'MISSED'})")
+        if "static_ram" in t:
+            tgt.append(f"RAM <= {t['static_ram']:,} ({'ok' if r.get('static_ram_bytes', 1e9) <= t['static_ram'] else 'MISSED'})")
+        if r["kind"] == "discrete":
+            ram = r.get("ram_total_bytes")
+            tgt.append("fits 512 KB" if ram is not None and ram <= TEENSY_RAM else "does NOT fit 512 KB")
+        if max(r["warm_worst_instructions"], r["cold_worst_instructions"]) > 0.9 * (1 << 24) * r["instructions_per_tick"]:
+            tgt.append("WARNING: a step near the 24-bit SysTick wrap, worst figures unreliable")
+        bad = "" if r["exit"] == 0 and r.get("not_optimal_warm", 1) == 0 else f" (exit {r['exit']}, not optimal {r.get('not_optimal_warm')})"
+        print(f"| {name}{bad} | {fmt(r['warm_mean_instructions'])} | {fmt(r['warm_median_instructions'])} | "
+              f"{fmt(r['warm_worst_instructions'])} | {fmt(r['cold_worst_instructions'])} | "
+              f"{r['warm_mean_iterations']:.2f} | {fmt(r.get('static_ram_bytes'))} | "
+              f"{fmt(r.get('stack_step_net_bytes'))} | {fmt(r['stack_configure_bytes'])} | {'; '.join(tgt)} |")
+    for r in results:
+        if r["kind"] == "failed":
+            print(f"| {r['image']} FAILED (exit {r['exit']}): {' / '.join(r.get('error', []))} |")
+    ratios = sorted({r["instructions_per_tick"] for r in results if "instructions_per_tick" in r})
+    print(f"\nSysTick: {', '.join(f'{x:g}' for x in ratios)} instructions per tick (measured in every image "
+          "on a 2-instruction loop); resolution one tick.")
+
+
+def plots(results, outdir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
+    for scalar, ls in (("double", "-"), ("float", "--")):
+        ctl = [r for r in results if r["kind"] == "controller" and r["scalar"] == scalar]
+        for n in sorted({r["n"] for r in ctl}):
+            rs = sorted((r for r in ctl if r["n"] == n), key=lambda r: r["q"])
+            if len(rs) < 2:
+                continue
+            q = [r["q"] for r in rs]
+            ax[0].plot(q, [r["warm_mean_instructions"] for r in rs], ls, marker="o", label=f"n={n} {scalar}")
+            ax[1].plot(q, [r.get("static_ram_bytes", 0) / 1024 for r in rs], ls, marker="o", label=f"n={n} {scalar}")
+    ax[0].set(xlabel="axes q", ylabel="guest instructions per warm step (mean)", yscale="log",
+              title="Controller<n,q>: instructions (not cycles)")
+    ax[1].set(xlabel="axes q", ylabel="static RAM [KiB]", title="Controller<n,q>: static RAM")
+    for q in sorted({r["q"] for r in results if r["kind"] == "discrete"}):
+        for scalar in ("double", "float"):
+            rs = sorted((r for r in results if r["kind"] == "discrete" and r["q"] == q and r["scalar"] == scalar),
+                        key=lambda r: r["p"])
+            if rs:
+                ax[2].plot([r["p"] for r in rs], [r.get("ram_total_bytes", 0) / 1024 for r in rs], marker="s",
+                           label=f"DiscreteMpc q={q} {scalar}")
+        c = [r for r in results if r["kind"] == "controller" and r["q"] == q and r["scalar"] == "double"]
+        for r in c:
+            if r["n"] in (3, 8):
+                ax[2].axhline(r.get("ram_total_bytes", 0) / 1024, ls=":", label=f"Controller<{r['n']},{q}> (any horizon)")
+    ax[2].axhline(512, color="k", lw=1, label="Teensy 4.1 512 KB")
+    ax[2].set(xlabel="samples P over the horizon", ylabel="RAM: static + stack [KiB]", yscale="log",
+              title="RAM against horizon samples")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=6)
+    fig.tight_layout()
+    path = os.path.join(outdir, "m7_bench.png")
+    fig.savefig(path, dpi=120)
+    print(f"plot: {path}")
+
+
+def main():
+    images = [l.strip() for l in open(sys.argv[1]) if l.strip()]
+    results = load(images, sys.argv[2])
+    with open(sys.argv[3], "w") as f:
+        json.dump(results, f, indent=1)
+    table(results)
+    print(f"results: {sys.argv[3]}")
+    if "--plots" in sys.argv[4:]:
+        plots(results, os.path.dirname(os.path.abspath(sys.argv[3])))
+
+
+if __name__ == "__main__":
+    main()
