@@ -127,6 +127,21 @@ class BlockQp {
     sqrt_rho_ = S(std::sqrt(rho));
   }
 
+  // One MPC step from the state: z = (x0 - xt, v0, vt) per axis, then solve(). A non-finite entry
+  // gives kInvalidData and changes nothing; warm_start = false forgets the working set first.
+  template <typename Axes>
+  Status solve_state(const Axes& position, const Axes& velocity, const Axes& target_position,
+                     const Axes& target_velocity, bool warm_start, Eigen::Matrix<S, 3, Q>& z,
+                     Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+    z.row(0) = (position - target_position).transpose();
+    z.row(1) = velocity.transpose();
+    z.row(2) = target_velocity.transpose();
+    if (!z.allFinite() || !position.allFinite() || !target_position.allFinite())
+      return Status::kInvalidData;
+    if (!warm_start) solver_.reset();
+    return solve(z, alpha, slack);
+  }
+
   ActiveSetSolver<Rows>& solver() { return solver_; }
   const ActiveSetSolver<Rows>& solver() const { return solver_; }
 

@@ -26,13 +26,6 @@ struct StepResult {
   int iterations = 0;
 };
 
-template <typename Scalar, int Q>
-bool all_finite(const Eigen::Matrix<Scalar, Q, 1>& v) {
-  for (int i = 0; i < Q; ++i)
-    if (!std::isfinite(v(i))) return false;
-  return true;
-}
-
 template <int N, int Q, typename Scalar = double>
 class Controller {
  public:
@@ -72,17 +65,12 @@ class Controller {
   Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
               const Axes& target_velocity = Axes::Zero()) {
     Result r;
-    if (!all_finite(position) || !all_finite(velocity) || !all_finite(target_position) ||
-        !all_finite(target_velocity))
-      return r;
-    if (!options_.warm_start) qp_.solver().reset();
     Eigen::Matrix<Scalar, 3, Q> z;
-    z.row(0) = (position - target_position).transpose();
-    z.row(1) = velocity.transpose();
-    z.row(2) = target_velocity.transpose();
     Eigen::Matrix<Scalar, kCoeffs, Q> alpha;
     Scalar slack;
-    r.status = qp_.solve(z, alpha, slack);
+    r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
+                               options_.warm_start, z, alpha, slack);
+    if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     if (r.status != Status::kOptimal) return r;
     plan_.alpha = alpha;

@@ -52,17 +52,12 @@ class DiscreteMpc {
   Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
               const Axes& target_velocity = Axes::Zero()) {
     Result r;
-    if (!all_finite(position) || !all_finite(velocity) || !all_finite(target_position) ||
-        !all_finite(target_velocity))
-      return r;
-    if (!options_.warm_start) qp_.solver().reset();
     Eigen::Matrix<Scalar, 3, Q> z;
-    z.row(0) = (position - target_position).transpose();
-    z.row(1) = velocity.transpose();
-    z.row(2) = target_velocity.transpose();
     Controls u;
     Scalar slack;
-    r.status = qp_.solve(z, u, slack);
+    r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
+                               options_.warm_start, z, u, slack);
+    if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     if (r.status != Status::kOptimal) return r;
     controls_ = u;
