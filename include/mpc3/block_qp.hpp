@@ -3,8 +3,9 @@
 // constraint rows C acting on that axis's variables, every row softened by its own column on the
 // slack. Per step only the linear term and the bounds move, both affine in z = (x0 - xt, v0, vt):
 //     f_a = F_a z_a,   lo/hi_a = lo/hi_a(0) + shift * v0_a.
-// Stored (DESIGN.md section 3: exploit the structure): per axis the Cholesky factor L_a of H_a, the
-// transformed rows G_a = C L_a^-T, the map L_a^-1 F_a; never the dense (RB Q) x (NB Q + 1) matrix.
+// Stored (DESIGN.md section 3: exploit the structure), with H_a = L_a L_a': per axis L_a^-T (to
+// recover alpha), the transformed rows G_a = C L_a^-T scaled to unit norm with their bounds, and
+// the map L_a^-1 F_a; never the dense (RB Q) x (NB Q + 1) matrix.
 #pragma once
 
 #include <Eigen/Core>
