@@ -325,23 +325,27 @@ class ActiveSetSolver {
   // The bound outside W violated most in distance (violation / row norm, as DAQP: raw values
   // would favour rows of large norm); side 0 if none is violated beyond tolerance. Ties: lowest.
   void most_violated(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
-    const bool zero = num_active_ == 0;  // u = 0: the common warm step with nothing active
-    if (!zero) rows.products(u_, products_);
+    // Infinite bounds need no test: the violation is then -inf. With W empty, u = 0 (the common
+    // warm step with nothing active) and the violations are the bounds themselves.
     S worst = 0;
     side = 0;
+    if (num_active_ == 0) {
+      for (int i = 0; i < rows.rows(); ++i) {
+        if (-hi[i] > tol(hi[i]) && -hi[i] * rows.inv_norm(i) > worst)
+          worst = -hi[i] * rows.inv_norm(i), row = i, side = 1;
+        if (lo[i] > tol(lo[i]) && lo[i] * rows.inv_norm(i) > worst)
+          worst = lo[i] * rows.inv_norm(i), row = i, side = -1;
+      }
+      return;
+    }
+    rows.products(u_, products_);
     for (int i = 0; i < rows.rows(); ++i) {
-      const bool up = std::isfinite(hi[i]) && !(in_set_[i] & kUpper);
-      const bool dn = std::isfinite(lo[i]) && !(in_set_[i] & kLower);
-      if (!up && !dn) continue;
-      const S c = zero ? S(0) : products_[i], d = zero ? S(0) : rows.shared(i, u_);
-      if (up) {
-        const S v = c + d - hi[i];
-        if (v > tol(hi[i]) + noise_ && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = 1;
-      }
-      if (dn) {
-        const S v = d - c + lo[i];
-        if (v > tol(lo[i]) + noise_ && v * rows.inv_norm(i) > worst) worst = v * rows.inv_norm(i), row = i, side = -1;
-      }
+      const S c = products_[i], d = rows.shared(i, u_);
+      const S up = c + d - hi[i], dn = d - c + lo[i];
+      if (!(in_set_[i] & kUpper) && up > tol(hi[i]) + noise_ && up * rows.inv_norm(i) > worst)
+        worst = up * rows.inv_norm(i), row = i, side = 1;
+      if (!(in_set_[i] & kLower) && dn > tol(lo[i]) + noise_ && dn * rows.inv_norm(i) > worst)
+        worst = dn * rows.inv_norm(i), row = i, side = -1;
     }
   }
 
