@@ -304,9 +304,6 @@ class _Mpc(_Handle):
             self._has_plan = True
         return status, control, int(iterations[0]), plan, slack
 
-    def _plan_shape(self) -> Tuple[int, int]:  # pragma: no cover - overridden
-        raise NotImplementedError
-
     def __repr__(self) -> str:
         a, b = self._size_names
         state = "closed" if self.closed else "open"
