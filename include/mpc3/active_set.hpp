@@ -210,7 +210,7 @@ class ActiveSetSolver {
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
   S L(int i, int j) const { return l_[i * (i - 1) / 2 + j]; }
 
-  // Append (row, side) to W, extending L D L'. If the new row is (numerically) dependent on W,
+  // Append (row, side) to W, extending L D L'. If the entering row is (numerically) dependent on W,
   // W is left unchanged, ray_ holds p with e_new = -sum_k ray_k e_k, and false is returned.
   bool append(const Rows& rows, int row, int side) {
     const int m = num_active_;

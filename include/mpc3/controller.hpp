@@ -42,17 +42,14 @@ class Controller {
   // Configured with the default options; call configure() for yours and check its status.
   Controller() { configure(Opts()); }
 
-  // Rebuild the constants for new options. Invalid options (or weights that leave the cost not
+  // Rebuild the constants for other options. Invalid options (or weights that leave the cost not
   // strictly convex) return kInvalidData and change nothing. Forgets the warm start.
   Status configure(const Opts& o) {
     if (!o.valid()) return Status::kInvalidData;
-    const typename Transcription::Ops ops;
     typename Transcription::Axis axes[Q];
-    for (int a = 0; a < Q; ++a) {
-      axes[a] = Transcription::axis(ops, o, a);
+    const auto rows = transcribe(o, axes);
+    for (int a = 0; a < Q; ++a)
       if (!Qp::axis_ok(axes[a])) return Status::kInvalidData;
-    }
-    const auto rows = Transcription::rows(ops, double(o.horizon) / 2, o.units);
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight));
     qp_.solver().set_max_iterations(o.max_iterations);
     qp_.solver().reset();
@@ -94,10 +91,11 @@ class Controller {
   // Rebuilds the cost terms (not on the hot path): 0.5 x'Hx + f'x + constant.
   Scalar plan_cost() const {
     if (!plan_.valid) return Scalar(0);
-    const typename Transcription::Ops ops;
+    typename Transcription::Axis axes[Q];
+    transcribe(options_, axes);
     double c = 0;
     for (int a = 0; a < Q; ++a) {
-      const auto p = Transcription::axis(ops, options_, a);
+      const auto& p = axes[a];
       const Eigen::Vector3d za = z_.col(a).template cast<double>();
       const Eigen::Matrix<double, kCoeffs, 1> al = plan_.alpha.col(a).template cast<double>();
       c += 0.5 * al.dot(p.H * al) + al.dot(p.F * za) + za.dot(p.cost0 * za);
@@ -109,20 +107,26 @@ class Controller {
   void assemble(const Axes& position, const Axes& velocity, const Axes& target_position,
                 const Axes& target_velocity, double* H, double* f, double* A, double* lo,
                 double* hi, double* constant) const {
-    const typename Transcription::Ops ops;
     typename Transcription::Axis axes[Q];
-    for (int a = 0; a < Q; ++a) axes[a] = Transcription::axis(ops, options_, a);
+    const auto rows = transcribe(options_, axes);
     Eigen::Matrix<double, 3, Q> z;
     z.row(0) = (position - target_position).transpose().template cast<double>();
     z.row(1) = velocity.transpose().template cast<double>();
     z.row(2) = target_velocity.transpose().template cast<double>();
-    assemble_dense<kCoeffs, kRowsPerAxis, Q>(
-        axes, Transcription::rows(ops, double(options_.horizon) / 2, options_.units),
-        double(options_.slack_weight), z, H, f, A, lo, hi, constant);
+    assemble_dense<kCoeffs, kRowsPerAxis, Q>(axes, rows, double(options_.slack_weight), z, H, f, A,
+                                             lo, hi, constant);
   }
 
  private:
   using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar>;
+
+  // The transcribed axes and the shared row matrix for options o (configure, plan_cost, assemble).
+  static typename Transcription::RowMatrix transcribe(const Opts& o,
+                                                      typename Transcription::Axis (&axes)[Q]) {
+    const typename Transcription::Ops ops;
+    for (int a = 0; a < Q; ++a) axes[a] = Transcription::axis(ops, o, a);
+    return Transcription::rows(ops, double(o.horizon) / 2, o.units);
+  }
   static Eigen::Matrix<Scalar, 1, kCoeffs> start_row() {
     Eigen::Matrix<Scalar, 1, kCoeffs> t;
     for (int j = 0; j < kCoeffs; ++j) t(j) = (j % 2 == 0) ? Scalar(1) : Scalar(-1);

@@ -130,7 +130,7 @@ class Polytope {
       for (int k = j + 1; k < n_; ++k) {
         Vec3 d = a_.row(j).transpose().cross(a_.row(k).transpose());
         const Scalar len = d.norm();
-        if (!(len > Scalar(1e3) * tol)) continue;  // (nearly) parallel normals: no new candidate
+        if (!(len > Scalar(1e3) * tol)) continue;  // (nearly) parallel normals: no candidate
         any_pair = true;
         d /= len;
         for (int sgn = -1; sgn <= 1; sgn += 2) {

@@ -367,7 +367,7 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
     return res;
   }
   // A stationary point with fewer than 4 working rows: the contact point is not unique. Move to
-  // a vertex of the optimal face (the multipliers stay those of the working rows; the new rows
+  // a vertex of the optimal face (the multipliers stay those of the working rows; the added rows
   // carry 0), where the active rows determine the optimal duals.
   const bool face = lp.k < 4;
   if (face) {
