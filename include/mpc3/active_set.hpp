@@ -59,6 +59,14 @@ class ActiveSetSolver {
     for (int i = 0; i < kMaxRows; ++i) in_set_[i] = 0;
   }
 
+  // Remove every working-set member whose row index is >= first (rows that are about to be
+  // rewritten or withdrawn). Any subset of a dual feasible W is dual feasible, so the rest stays
+  // a legal warm start.
+  void drop_rows_from(int first) {
+    for (int k = num_active_ - 1; k >= 0; --k)
+      if (row_[k] >= first) remove(k);
+  }
+
   void set_max_iterations(int n) { max_iterations_ = n > 0 ? n : 1; }
   int max_iterations() const { return max_iterations_; }
   int iterations() const { return iterations_; }

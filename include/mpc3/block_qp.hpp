@@ -6,10 +6,17 @@
 // Stored (DESIGN.md section 3: exploit the structure), with H_a = L_a L_a': per axis L_a^-T (to
 // recover alpha), the transformed rows G_a = C L_a^-T scaled to unit norm with their bounds, and
 // the map L_a^-1 F_a; never the dense (RB Q) x (NB Q + 1) matrix.
+//
+// Coupled rows (capacity K, keep-out constraints): up to K further rows that act on the first
+// three axes together, one-sided (lo <= c . alpha_{0..2}, softened like the others). Each is a
+// combination sum_a g_a b_ak of the rows b_ak of a per-axis basis fixed at configure time (the
+// positions at the nodes), so a row costs 3 NB multiplications to set up per step. They are
+// stored after the RB Q block rows; rows() counts only those in use.
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 
 #include "active_set.hpp"
 #include "cholesky.hpp"
@@ -29,62 +36,105 @@ struct AxisProblem {
   Eigen::Matrix<double, 3, 3> cost0;  // constant of the cost: z' cost0 z (for inspection)
 };
 
-// Rows provider: row i belongs to axis i / RB. Upper side [G_r, -s_r], lower side [-G_r, -s_r]
-// (the slack relaxes both bounds), s_r = softness / sqrt(rho).
-template <int NB, int RB, int Q, typename S>
+// Rows provider: row i < RB Q belongs to axis i / RB; row RB Q + j is coupled row j. Upper side
+// [G_r, -s_r], lower side [-G_r, -s_r] (the slack relaxes both bounds), s_r = softness / sqrt(rho).
+template <int NB, int RB, int Q, typename S, int K = 0>
 class BlockRows {
  public:
+  static_assert(K == 0 || Q >= 3, "coupled rows act on three position axes");
   using Scalar = S;
   static constexpr int kMaxVars = NB * Q + 1;
-  static constexpr int kMaxRows = RB * Q;
+  static constexpr int kBlockRows = RB * Q;
+  static constexpr int kMaxRows = RB * Q + K;
   static constexpr int kSlack = NB * Q;
+  static constexpr int kCoupledVars = K > 0 ? 3 * NB : 1;  // the first three axes' variables
   using Block = Eigen::Matrix<S, RB, NB, kRowMajor<NB>>;
   using Seg = Eigen::Map<const Eigen::Matrix<S, NB, 1>>;
+  using Coupled = Eigen::Matrix<S, kCoupledVars, 1>;
+  using CoupledSeg = Eigen::Map<const Coupled>;
 
-  int rows() const { return kMaxRows; }
+  int rows() const { return kBlockRows + num_coupled_; }
   int vars() const { return kMaxVars; }
 
-  bool sides_differ(int i) const { return soft_[i / RB](i % RB) != 0; }
-  S inv_norm(int) const { return 1; }  // rows are stored normalised (BlockQp::set_axis)
-  S shared(int i, const S* u) const { return -soft_[i / RB](i % RB) * u[kSlack]; }
+  bool sides_differ(int i) const { return soft(i) != 0; }
+  S inv_norm(int) const { return 1; }  // rows are stored normalised (BlockQp)
+  S shared(int i, const S* u) const { return -soft(i) * u[kSlack]; }
   void products(const S* u, S* out) const {
     for (int a = 0; a < Q; ++a)
       Eigen::Map<Eigen::Matrix<S, RB, 1>>(out + a * RB) =
           g_[a].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
+    if constexpr (K > 0)
+      for (int j = 0; j < num_coupled_; ++j) out[kBlockRows + j] = coupled_[j].dot(CoupledSeg(u));
   }
 
   S dot(int i, int side, const S* u) const {
+    S g;
+    if constexpr (K > 0)
+      if (i >= kBlockRows) return coupled_dot(i - kBlockRows, side, u);
     const int a = i / RB, r = i % RB;
-    const S g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
-    return (side < 0 ? -g : g) - soft_[a](r) * u[kSlack];
+    g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
+    return (side < 0 ? -g : g) - soft(i) * u[kSlack];
   }
   void axpy(int i, int side, S c, S* u) const {
+    const S cs = side < 0 ? -c : c;
+    if constexpr (K > 0) {
+      if (i >= kBlockRows) {
+        Eigen::Map<Coupled>(u) += cs * coupled_[i - kBlockRows];
+        u[kSlack] -= c * coupled_soft_[i - kBlockRows];
+        return;
+      }
+    }
     const int a = i / RB, r = i % RB;
-    Eigen::Map<Eigen::Matrix<S, NB, 1>>(u + a * NB) += (side < 0 ? -c : c) * g_[a].row(r).transpose();
+    Eigen::Map<Eigen::Matrix<S, NB, 1>>(u + a * NB) += cs * g_[a].row(r).transpose();
     u[kSlack] -= c * soft_[a](r);
   }
   S inner(int i, int si, int j, int sj) const {
-    const int a = i / RB, r = i % RB, b = j / RB, t = j % RB;
-    S s = soft_[a](r) * soft_[b](t);
-    if (a == b) {
-      const S g = g_[a].row(r).dot(g_[a].row(t));
-      s += si * sj < 0 ? -g : g;
+    S s = soft(i) * soft(j), g = 0;
+    if constexpr (K > 0) {
+      const bool ci = i >= kBlockRows, cj = j >= kBlockRows;
+      if (ci && cj) {
+        g = coupled_[i - kBlockRows].dot(coupled_[j - kBlockRows]);
+      } else if (ci || cj) {
+        const int b = ci ? j : i, c = ci ? i : j;  // block row b, coupled row c
+        const int a = b / RB;
+        if (a < 3)
+          g = g_[a].row(b % RB).dot(coupled_[c - kBlockRows].template segment<NB>(a * NB).transpose());
+      }
+      if (ci || cj) return s + (si * sj < 0 ? -g : g);
     }
-    return s;
+    if (i / RB == j / RB) g = g_[i / RB].row(i % RB).dot(g_[i / RB].row(j % RB));
+    return s + (si * sj < 0 ? -g : g);
+  }
+
+  S soft(int i) const {
+    if constexpr (K > 0)
+      if (i >= kBlockRows) return coupled_soft_[i - kBlockRows];
+    return soft_[i / RB](i % RB);
+  }
+  S coupled_dot(int j, int side, const S* u) const {
+    const S g = coupled_[j].dot(CoupledSeg(u));
+    return (side < 0 ? -g : g) - coupled_soft_[j] * u[kSlack];
   }
 
   Block g_[Q];
   Eigen::Matrix<S, RB, 1> soft_[Q];
+  static constexpr int kStore = K > 0 ? K : 1;  // no zero-length arrays
+  Coupled coupled_[kStore];
+  S coupled_soft_[kStore];
+  int num_coupled_ = 0;
 };
 
-template <int NB, int RB, int Q, typename S>
+template <int NB, int RB, int Q, typename S, int K = 0>
 class BlockQp {
  public:
-  using Rows = BlockRows<NB, RB, Q, S>;
+  using Rows = BlockRows<NB, RB, Q, S, K>;
   using Axis = AxisProblem<NB, RB>;
   static constexpr int kVars = NB * Q + 1;
-  static constexpr int kRows = RB * Q;
+  static constexpr int kBlockRows = RB * Q;
+  static constexpr int kRows = RB * Q + K;
+  static constexpr int kMaxCoupled = K;
   using RowMatrix = Eigen::Matrix<double, RB, NB, kRowMajor<NB>>;
+  using Basis = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>;
   using Coeffs = Eigen::Matrix<S, NB, 1>;
 
   // True if H_a is numerically positive definite (checked before anything is changed).
@@ -93,8 +143,9 @@ class BlockQp {
     return cholesky_in_place(l.data(), NB, NB, 1e-13);
   }
 
-  // Stores axis a. Call only after axis_ok(p).
-  void set_axis(int a, const Axis& p, const RowMatrix& C, double rho) {
+  // Stores axis a. Call only after axis_ok(p). With coupled rows, basis (NB rows acting on
+  // alpha_a) is the basis of those rows for axes 0..2.
+  void set_axis(int a, const Axis& p, const RowMatrix& C, double rho, const Basis* basis = nullptr) {
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> l = p.H;
     cholesky_in_place(l.data(), NB, NB, 1e-13);
     // Row r of the transformed problem is [L^-1 c_r, -s_r/sqrt(rho)] <= hi_r + ...; each is scaled
@@ -126,6 +177,44 @@ class BlockQp {
     hi_[a] = p.hi.cwiseProduct(scale).template cast<S>();
     shift_[a] = p.v0_shift.cwiseProduct(scale).template cast<S>();
     sqrt_rho_ = S(std::sqrt(rho));
+    if constexpr (K > 0) {
+      if (a < 3 && basis) {  // rows b_k L^-T: the basis in the transformed variable
+        Basis w = *basis;
+        for (int k = 0; k < NB; ++k) {
+          Eigen::Matrix<double, NB, 1> c = w.row(k).transpose();
+          lower_solve(l.data(), NB, NB, c.data());
+          w.row(k) = c.transpose();
+        }
+        basis_[a] = w.template cast<S>();
+      }
+    }
+    rows_.num_coupled_ = 0;
+  }
+
+  int num_coupled() const { return rows_.num_coupled_; }
+
+  // Withdraw every coupled row (and drop them from the warm start).
+  void clear_coupled() {
+    if constexpr (K > 0) solver_.drop_rows_from(kBlockRows);
+    rows_.num_coupled_ = 0;
+  }
+
+  // Append the coupled row  sum_a g_a (b_ak . alpha_a) >= lo - softness * slack  (a = 0..2).
+  // Returns false (and changes nothing) when all K are in use or the row is zero.
+  bool add_coupled(int k, const S* g, S lo, S softness) {
+    static_assert(K > 0, "no coupled rows in this QP");
+    if (rows_.num_coupled_ >= K) return false;
+    const int j = rows_.num_coupled_;
+    typename Rows::Coupled c;
+    for (int a = 0; a < 3; ++a) c.template segment<NB>(a * NB) = g[a] * basis_[a].row(k).transpose();
+    const S soft = softness / sqrt_rho_;
+    const S n = std::sqrt(c.squaredNorm() + soft * soft);
+    if (!(n > 0)) return false;
+    rows_.coupled_[j] = c / n;
+    rows_.coupled_soft_[j] = soft / n;
+    coupled_lo_[j] = lo / n;
+    ++rows_.num_coupled_;
+    return true;
   }
 
   // One MPC step from the state: z = (x0 - xt, v0, vt) per axis, then solve(). A non-finite entry
@@ -156,6 +245,12 @@ class BlockQp {
       Eigen::Map<Eigen::Matrix<S, RB, 1>>(d_lo_ + a * RB) = lo_[a] + shift;
       Eigen::Map<Eigen::Matrix<S, RB, 1>>(d_hi_ + a * RB) = hi_[a] + shift;
     }
+    if constexpr (K > 0)
+      for (int j = 0; j < rows_.num_coupled_; ++j) {  // v_ columns 0..2 are contiguous
+        d_lo_[kBlockRows + j] =
+            coupled_lo_[j] + rows_.coupled_[j].dot(typename Rows::CoupledSeg(v_.data()));
+        d_hi_[kBlockRows + j] = std::numeric_limits<S>::infinity();
+      }
     const Status s = solver_.solve(rows_, d_lo_, d_hi_);
     if (s != Status::kOptimal) return s;
     const S* u = solver_.u();
@@ -174,6 +269,8 @@ class BlockQp {
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
   Eigen::Matrix<S, NB, Q> v_;
   S d_lo_[kRows], d_hi_[kRows];
+  Eigen::Matrix<S, (K > 0 ? NB : 1), NB, Eigen::RowMajor> basis_[K > 0 ? 3 : 1];
+  S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;
   ActiveSetSolver<Rows> solver_;
 };

@@ -9,10 +9,14 @@
 // step() does no allocation and no set-up work: it maps the state to the linear term and bounds,
 // solves, and recovers the plan. A call with invalid data changes nothing; a solver failure returns
 // zero control, keeps the previous plan, and forgets the warm start.
+//
+// Keep-out (keepout.hpp): Controller<N, Q, Scalar, K> with K > 0 rows of capacity (Q >= 3, axes
+// 0..2 are the position), set_keepout() with enabled options, and step(..., scene).
 #pragma once
 
 #include "block_qp.hpp"
 #include "icc_transcription.hpp"
+#include "keepout.hpp"
 #include "options.hpp"
 #include "plan.hpp"
 #include "status.hpp"
@@ -23,18 +27,22 @@ template <typename Scalar, int Q>
 struct StepResult {
   Status status = Status::kInvalidData;
   Eigen::Matrix<Scalar, Q, 1> control = Eigen::Matrix<Scalar, Q, 1>::Zero();
-  int iterations = 0;
+  int iterations = 0;       // active-set changes, all solves of the step together
+  int keepout_rows = 0;     // keep-out rows in the final solve
+  int keepout_dropped = 0;  // nodes that wanted a keep-out row but found the capacity full
 };
 
-template <int N, int Q, typename Scalar = double>
+template <int N, int Q, typename Scalar = double, int K = 0>
 class Controller {
  public:
   static_assert(Q >= 1, "at least one axis");
+  static_assert(K >= 0 && (K == 0 || Q >= 3), "keep-out rows need the three position axes");
   using Transcription = IccTranscription<N>;
   static constexpr int kCoeffs = N + 1;
   static constexpr int kRowsPerAxis = Transcription::kRowsPerAxis;
   static constexpr int kVariables = kCoeffs * Q + 1;
   static constexpr int kRows = kRowsPerAxis * Q;
+  static constexpr int kMaxKeepOutRows = K;
   using Axes = Eigen::Matrix<Scalar, Q, 1>;
   using Opts = Options<Q, Scalar>;
   using Result = StepResult<Scalar, Q>;
@@ -50,7 +58,9 @@ class Controller {
     const auto rows = transcribe(o, axes);
     for (int a = 0; a < Q; ++a)
       if (!Qp::axis_ok(axes[a])) return Status::kInvalidData;
-    for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight));
+    const typename Transcription::Ops ops;  // positions at the nodes: the keep-out rows' basis
+    for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
+    nodes_ = ops.nodes.template cast<Scalar>();
     qp_.solver().set_max_iterations(o.max_iterations);
     qp_.solver().reset();
     options_ = o;
@@ -62,24 +72,70 @@ class Controller {
   Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
               const Axes& target_velocity = Axes::Zero()) {
     Result r;
+    if (!finite(position, velocity, target_position, target_velocity)) return r;
+    Plan<N, Q, Scalar> p = plan_;
     Eigen::Matrix<Scalar, 3, Q> z;
-    Eigen::Matrix<Scalar, kCoeffs, Q> alpha;
-    Scalar slack;
+    qp_.clear_coupled();
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
-                               options_.warm_start, z, alpha, slack);
-    if (r.status == Status::kInvalidData) return r;
+                               options_.warm_start, z, p.alpha, p.slack);
     r.iterations = qp_.solver().iterations();
-    if (r.status != Status::kOptimal) return r;
-    plan_.alpha = alpha;
-    plan_.slack = slack;
-    plan_.x0 = position;
-    plan_.v0 = velocity;
-    plan_.valid = true;
-    z_ = z;
-    const Scalar h2 = plan_.half_horizon * plan_.half_horizon;
-    for (int a = 0; a < Q; ++a) r.control(a) = start_.dot(alpha.col(a)) / h2;
+    if (r.status == Status::kOptimal) commit(p, position, velocity, z, r);
     return r;
   }
+
+  // One step with keep-out constraints against the scene's obstacles (keepout.hpp). Without
+  // enabled keep-out options it is step() above. An invalid scene or state returns
+  // kInvalidData and changes nothing.
+  template <int Fc, int Fo>
+  Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
+              const Axes& target_velocity, const KeepOutScene<Fc, Fo, Scalar>& scene) {
+    static_assert(K > 0, "keep-out needs Controller<N, Q, Scalar, K> with K > 0 rows");
+    if (!keepout_.enabled) return step(position, velocity, target_position, target_velocity);
+    Result r;
+    if (!scene.valid() || !finite(position, velocity, target_position, target_velocity)) return r;
+    Plan<N, Q, Scalar> p = plan_;
+    p.x0 = position, p.v0 = velocity;
+    Eigen::Matrix<Scalar, 3, Q> z;
+    qp_.clear_coupled();
+    r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
+                               options_.warm_start, z, p.alpha, p.slack);
+    r.iterations = qp_.solver().iterations();
+    KeepOutCandidate<Scalar>* added = keepout_rows_;
+    for (int pass = 0; pass < keepout_.passes && r.status == Status::kOptimal; ++pass) {
+      KeepOutShortlist<Scalar, K> wanted;
+      wanted.capacity = K - qp_.num_coupled();
+      r.status = find_keepout_rows(p, scene, added, qp_.num_coupled(), wanted);
+      r.keepout_dropped += wanted.overflow;
+      if (r.status != Status::kOptimal || wanted.size == 0) break;
+      for (int i = 0; i < wanted.size; ++i) {
+        const auto& c = wanted.items[i];
+        // g . (gamma_k alpha + h v0 (tau_k + 1) + x0 - r_o) >= s_thr, alpha terms on the left
+        const Vec3 offset = p.half_horizon * (nodes_(c.node) + 1) * velocity.template head<3>() +
+                            position.template head<3>() - scene.obstacle_poses[c.obstacle].position;
+        const Scalar lo = keepout_.threshold - (c.g[0] * offset(0) + c.g[1] * offset(1) + c.g[2] * offset(2));
+        added[qp_.num_coupled()] = c;
+        if (!qp_.add_coupled(c.node, c.g, lo, keepout_.softness)) ++r.keepout_dropped;
+      }
+      r.status = qp_.solve(z, p.alpha, p.slack);
+      r.iterations += qp_.solver().iterations();
+    }
+    r.keepout_rows = qp_.num_coupled();
+    if (r.status == Status::kOptimal) commit(p, position, velocity, z, r);
+    return r;
+  }
+
+  // Keep-out row i < StepResult::keepout_rows of the last step: the obstacle, the node, s there
+  // before the re-solve, and the gradient g of the row g . (r(tau_node) - r_o) >= s_thr.
+  const KeepOutCandidate<Scalar>& keepout_row(int i) const { return keepout_rows_[i]; }
+
+  // Keep-out options (keepout.hpp); kInvalidData (nothing changed) if they are invalid or
+  // enabled without row capacity (K = 0).
+  Status set_keepout(const KeepOutOptions<Scalar>& o) {
+    if (!o.valid() || (K == 0 && o.enabled)) return Status::kInvalidData;
+    keepout_ = o;
+    return Status::kOptimal;
+  }
+  const KeepOutOptions<Scalar>& keepout() const { return keepout_; }
 
   // Forget the warm start.
   void reset() { qp_.solver().reset(); }
@@ -118,7 +174,70 @@ class Controller {
   }
 
  private:
-  using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar>;
+  using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar, K>;
+  using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+
+  static bool finite(const Axes& x, const Axes& v, const Axes& xt, const Axes& vt) {
+    return x.allFinite() && v.allFinite() && xt.allFinite() && vt.allFinite() &&
+           (x - xt).allFinite();
+  }
+
+  void commit(const Plan<N, Q, Scalar>& p, const Axes& position, const Axes& velocity,
+              const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
+    plan_ = p;
+    plan_.x0 = position;
+    plan_.v0 = velocity;
+    plan_.valid = true;
+    z_ = z;
+    const Scalar h2 = plan_.half_horizon * plan_.half_horizon;
+    for (int a = 0; a < Q; ++a) r.control(a) = start_.dot(plan_.alpha.col(a)) / h2;
+  }
+
+  // Offers every node of plan p with s < s_thr against an obstacle within the activation radius,
+  // except those that already have a row (added[0..num_added)), with the gradient to linearise
+  // at. Fails (kNumericalFailure) if a scale-factor LP does; skips nodes at an obstacle's origin
+  // (s = 0, no gradient to follow) and counts them as dropped.
+  template <int Fc, int Fo>
+  Status find_keepout_rows(const Plan<N, Q, Scalar>& p, const KeepOutScene<Fc, Fo, Scalar>& scene,
+                           const KeepOutCandidate<Scalar>* added, int num_added,
+                           KeepOutShortlist<Scalar, K>& wanted) const {
+    const Vec3 now = p.x0.template head<3>();
+    Vec3 at[kCoeffs];
+    bool evaluated = false;
+    for (int o = 0; o < scene.count; ++o) {
+      const Pose<Scalar>& obstacle = scene.obstacle_poses[o];
+      if (!((now - obstacle.position).norm() <= keepout_.activation_radius)) continue;
+      if (!evaluated) {
+        for (int k = 0; k < kCoeffs; ++k)
+          at[k] = p.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
+        evaluated = true;
+      }
+      for (int k = 0; k < kCoeffs; ++k) {
+        bool has_row = false;
+        for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
+        if (has_row) continue;
+        const auto sf = scale_factor(*scene.chaser, Pose<Scalar>(at[k], scene.chaser_attitude),
+                                     scene.obstacles[o], obstacle, keepout_.lp_iterations);
+        if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
+        if (!(sf.s < keepout_.threshold)) continue;
+        KeepOutCandidate<Scalar> c;
+        c.s = sf.s, c.obstacle = o, c.node = k;
+        for (int i = 0; i < 3; ++i) c.g[i] = sf.ds_dr_chaser(i);
+        if (keepout_.from_previous_plan && plan_.valid) {
+          // Linearise where the previous plan had this node, if that was farther out: its facet
+          // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
+          const Vec3 prev = plan_.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
+          const auto sp = scale_factor(*scene.chaser, Pose<Scalar>(prev, scene.chaser_attitude),
+                                       scene.obstacles[o], obstacle, keepout_.lp_iterations);
+          if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
+            for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
+        }
+        if (sf.ds_dr_chaser.squaredNorm() > 0) wanted.offer(c);
+        else ++wanted.overflow;
+      }
+    }
+    return Status::kOptimal;
+  }
 
   // The transcribed axes and the shared row matrix for options o (configure, plan_cost, assemble).
   static typename Transcription::RowMatrix transcribe(const Opts& o,
@@ -137,6 +256,9 @@ class Controller {
   Opts options_;
   Plan<N, Q, Scalar> plan_;
   Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
+  Eigen::Matrix<Scalar, kCoeffs, 1> nodes_ = Eigen::Matrix<Scalar, kCoeffs, 1>::Zero();
+  KeepOutOptions<Scalar> keepout_;
+  KeepOutCandidate<Scalar> keepout_rows_[K > 0 ? K : 1];
   const Eigen::Matrix<Scalar, 1, kCoeffs> start_ = start_row();  // T(-1)
 };
 
