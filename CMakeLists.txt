@@ -56,6 +56,12 @@ if(CMAKE_CROSSCOMPILING)
     endif()
     add_subdirectory(bench/m7)
   endif()
+  # The Teensy 4.1 image and its static checks (firmware/teensy41, make firmware).
+  option(MPC3_BUILD_TEENSY41 "Build the Teensy 4.1 image (firmware/teensy41)" ${MPC3_TOP_LEVEL})
+  if(MPC3_BUILD_TEENSY41)
+    enable_testing()
+    add_subdirectory(firmware/teensy41)
+  endif()
   return()
 endif()
 # ---- end of the cross build ------------------------------------------------------------------
