@@ -5,6 +5,7 @@
 #   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
 #   make bench  native step time against DAQP (bench/README.md)
 #   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7 (bench/m7/README.md)
+#   make firmware  the Teensy 4.1 image (.hex), its size report and static checks (firmware/teensy41)
 #   make clean  build trees and caches (make distclean also removes .venv)
 
 SHELL       := /bin/bash
@@ -22,7 +23,7 @@ JOBS        ?= 2
 
 APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev \
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
-  qemu-system-arm
+  qemu-system-arm teensy-loader-cli
 PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja
 
 export DEBIAN_FRONTEND := noninteractive
@@ -42,7 +43,7 @@ export CMAKE_CXX_COMPILER_LAUNCHER := ccache
 export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
-.PHONY: test demo bench bench-m7 clean distclean system venv install cpp-test m7-test py-test
+.PHONY: test demo bench bench-m7 firmware clean distclean system venv install cpp-test m7-test py-test
 
 test: install cpp-test m7-test py-test
 
@@ -56,6 +57,17 @@ bench: system
 # Guest instructions (not cycles) per step and RAM on the emulated Cortex-M7 (bench/m7/README.md).
 bench-m7: system venv
 	BUILD_DIR="$(BUILD_DIR)/m7-bench" JOBS=1 PLOTS=1 "$(ROOT)/bench/m7/run.sh"
+
+# The Teensy 4.1 image, not run here (firmware/teensy41/README.md): the cross build of the firmware
+# alone, its size report (the link fails when a budget is exceeded), the static checks of the ELF
+# and .hex, and teensy_loader_cli's parse of the .hex.
+firmware: system
+	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/teensy41" -G Ninja \
+	  -DCMAKE_TOOLCHAIN_FILE="$(ROOT)/toolchains/cortex-m7.cmake" -DMPC3_BUILD_TESTS=OFF
+	cmake --build "$(BUILD_DIR)/teensy41" -j$(JOBS)
+	cmake --build "$(BUILD_DIR)/teensy41" --target mpc3_teensy41_size
+	ctest --test-dir "$(BUILD_DIR)/teensy41" -j$(JOBS) --output-on-failure
+	@echo "hex: $(BUILD_DIR)/teensy41/firmware/teensy41/mpc3_teensy41.hex"
 
 # ---- set-up -------------------------------------------------------------------------------
 # Debian packages: `apt-get update` once and `apt-get install` only when something is missing.
