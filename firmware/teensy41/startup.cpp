@@ -51,8 +51,9 @@ void disable_rtwdog() {
   if (reg(kCs) & kCmd32En) {
     reg(kCnt) = 0xD928C520;
   } else {
-    reg(kCnt) = 0xC520;
-    reg(kCnt) = 0xD928;
+    volatile std::uint16_t& cnt16 = *reinterpret_cast<volatile std::uint16_t*>(kCnt);
+    cnt16 = 0xC520;
+    cnt16 = 0xD928;
   }
   reg(kToval) = 0xFFFF;
   reg(kCs) = (reg(kCs) & ~kEn) | kUpdate;
