@@ -1,5 +1,6 @@
 # Benchmarks (added by the top-level CMakeLists.txt when MPC3_BUILD_BENCHMARKS is ON).
 #
+#   bench_keepout: see below.
 #   bench_step: mpc3::Controller step time (warm, cold) in a closed loop, side by side with DAQP
 #               on the same QP. DAQP is compiled in only when DAQP_SOURCE_DIR points at a DAQP
 #               checkout OUTSIDE this repository (bench/run.sh makes one in /tmp); DAQP code is
@@ -65,3 +66,19 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_config.h CONTE
 #define MPC3_BENCH_DAQP_DIR \"${DAQP_SOURCE_DIR}\"
 #define MPC3_BENCH_DAQP_COMMIT \"${bench_daqp_commit}\"
 ")
+
+# bench_keepout: the scale-factor solve against libccd's GJK/MPR (Debian libccd-dev, linked into
+# this program only) and the controller step with keep-out rows active.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(BENCH_CCD IMPORTED_TARGET ccd)
+endif()
+if(BENCH_CCD_FOUND)
+  add_executable(bench_keepout bench_keepout.cpp)
+  target_link_libraries(bench_keepout PRIVATE mpc3::mpc3 PkgConfig::BENCH_CCD)
+  if(MPC3_BENCH_NATIVE)
+    target_compile_options(bench_keepout PRIVATE -march=native)
+  endif()
+else()
+  message(STATUS "bench: libccd not found (pkg-config ccd): bench_keepout not built")
+endif()

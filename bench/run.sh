@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Configure, build and run the step benchmark (bench/README.md).
+# Configure, build and run the step benchmark and the keep-out benchmark (bench/README.md).
 #
 #   bench/run.sh [bench_step arguments...]      e.g. bench/run.sh --quick
 #
@@ -55,6 +55,11 @@ cmake -S "$ROOT" -B "$BUILD_DIR" "${generator[@]}" \
   -DMPC3_BUILD_TESTS=OFF -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=ON \
   -DMPC3_BENCH_NATIVE="$NATIVE" \
   -DDAQP_SOURCE_DIR="$daqp_dir" >/dev/null
-cmake --build "$BUILD_DIR" --target bench_step
+cmake --build "$BUILD_DIR" --target bench_step bench_keepout
 if [[ -z "$daqp_dir" ]]; then echo "run.sh: NOTE: DAQP peer disabled for this run"; fi
-exec "$BUILD_DIR/bench/bench_step" "$@"
+"$BUILD_DIR/bench/bench_step" "$@"
+echo
+# The keep-out figures (scale factor against libccd, a step with keep-out rows): --quick only.
+quick=()
+for a in "$@"; do [[ "$a" == --quick ]] && quick=(--quick); done
+"$BUILD_DIR/bench/bench_keepout" "${quick[@]}"

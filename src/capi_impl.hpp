@@ -12,6 +12,39 @@ namespace capi {
 
 inline mpc3_status to_c(Status s) { return static_cast<mpc3_status>(static_cast<int>(s)); }
 
+using Poly = Polytope<MPC3_MAX_FACES, double>;
+}  // namespace capi
+
+// The scale factor at the C API's face capacity is compiled once (scale_factor_c.cpp), not in
+// every controller size's translation unit.
+extern template ScaleFactorResult<MPC3_MAX_FACES, MPC3_MAX_FACES, double> scale_factor(
+    const capi::Poly&, const Pose<double>&, const capi::Poly&, const Pose<double>&, int);
+
+namespace capi {
+
+inline bool finite_array(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+// False for an invalid polytope (mpc3::Polytope's checks, including the face count).
+inline bool make_polytope(const double* A, const double* b, int faces, Poly& out) {
+  if (faces < MPC3_MIN_FACES || faces > MPC3_MAX_FACES) return false;
+  out = Poly::from_halfspaces(A, b, faces);
+  return out.valid();
+}
+inline bool polytope_from_struct(const mpc3_polytope& p, Poly& out) {
+  return make_polytope(p.normals, p.offsets, p.num_faces, out);
+}
+// position (3) then w, x, y, z; false for a non-finite or non-unit quaternion.
+inline bool pose_from_quaternion(const double* pose, Pose<double>& out) {
+  if (!finite_array(pose, 7)) return false;
+  out = Pose<double>::from_quaternion(Eigen::Vector3d(pose[0], pose[1], pose[2]), pose[3], pose[4],
+                                      pose[5], pose[6]);
+  return out.valid();
+}
+
 // NULL arrays take the defaults of Options. Returns false if an enum field is out of range.
 template <int Q>
 bool to_options(const mpc3_options& c, Options<Q, double>& o) {
@@ -63,7 +96,31 @@ struct MpcBase {
   virtual mpc3_status plan_cost(double*) const { return MPC3_INVALID_DATA; }
   virtual void qp(const double*, const double*, const double*, const double*, double*, double*,
                   double*, double*, double*, double*) const {}
+  virtual int keepout_capacity() const { return 0; }
+  virtual int keepout_obstacles() const { return 0; }
+  virtual mpc3_status set_keepout(const mpc3_keepout_options&, const Poly&, const Poly*, int) {
+    return MPC3_UNSUPPORTED_SIZE;
+  }
+  virtual mpc3_status step_keepout(const double*, const double*, const double*, const double*,
+                                   const double*, const double*, double*, mpc3_step_info*) {
+    return MPC3_UNSUPPORTED_SIZE;
+  }
+  virtual mpc3_status keepout_row(int, int*, int*, double*, double*) const {
+    return MPC3_INVALID_DATA;
+  }
 };
+
+inline KeepOutOptions<double> to_keepout(const mpc3_keepout_options& c) {
+  KeepOutOptions<double> k;
+  k.enabled = c.enabled != 0;
+  k.threshold = c.threshold;
+  k.activation_radius = c.activation_radius;
+  k.softness = c.softness;
+  k.passes = c.passes;
+  k.from_previous_plan = c.from_previous_plan != 0;
+  k.lp_iterations = c.lp_iterations;
+  return k;
+}
 
 template <typename Mpc, int Q>
 mpc3_status step_impl(Mpc& m, const double* x, const double* v, const double* xt, const double* vt,
@@ -77,9 +134,74 @@ mpc3_status step_impl(Mpc& m, const double* x, const double* v, const double* xt
   return to_c(r.status);
 }
 
+// Keep-out rows of a compiled controller: two obstacles' worth of nodes for q >= 3.
+template <int N, int Q>
+constexpr int kKeepOutRows = Q >= 3 ? 2 * (N + 1) : 0;
+
 template <int N, int Q>
 struct ControllerImpl final : MpcBase {
-  Controller<N, Q, double> c;
+  static constexpr int K = kKeepOutRows<N, Q>;
+  Controller<N, Q, double, K> c;
+  Poly chaser;
+  Poly obstacles[MPC3_MAX_OBSTACLES];
+  int num_obstacles = 0;
+
+  int keepout_capacity() const override { return K; }
+  int keepout_obstacles() const override { return c.keepout().enabled ? num_obstacles : 0; }
+  mpc3_status set_keepout(const mpc3_keepout_options& co, const Poly& ch, const Poly* obs,
+                          int n) override {
+    const KeepOutOptions<double> k = to_keepout(co);
+    if (!k.valid()) return MPC3_INVALID_DATA;
+    if (K == 0 && k.enabled) return MPC3_UNSUPPORTED_SIZE;
+    if (c.set_keepout(k) != Status::kOptimal) return MPC3_INVALID_DATA;
+    chaser = ch;
+    for (int i = 0; i < n; ++i) obstacles[i] = obs[i];
+    num_obstacles = n;
+    return MPC3_OPTIMAL;
+  }
+  mpc3_status step_keepout(const double* x, const double* v, const double* xt, const double* vt,
+                           const double* attitude, const double* poses, double* u,
+                           mpc3_step_info* info) override {
+    if (info) *info = mpc3_step_info{0, 0, 0};
+    if (!c.keepout().enabled) return step(x, v, xt, vt, u, info ? &info->iterations : nullptr);
+    if constexpr (K > 0) {
+      KeepOutScene<MPC3_MAX_FACES, MPC3_MAX_FACES, double> scene;
+      Pose<double> obstacle_poses[MPC3_MAX_OBSTACLES];
+      if (attitude) {
+        const double q7[7] = {0, 0, 0, attitude[0], attitude[1], attitude[2], attitude[3]};
+        Pose<double> p;
+        if (!pose_from_quaternion(q7, p)) return MPC3_INVALID_DATA;
+        scene.chaser_attitude = p.rotation;
+      }
+      for (int i = 0; i < num_obstacles; ++i)
+        if (!pose_from_quaternion(poses + 7 * i, obstacle_poses[i])) return MPC3_INVALID_DATA;
+      scene.chaser = &chaser;
+      scene.obstacles = obstacles;
+      scene.obstacle_poses = obstacle_poses;
+      scene.count = num_obstacles;
+      const Eigen::Matrix<double, Q, 1> target_v =
+          vt ? axes<Q>(vt) : Eigen::Matrix<double, Q, 1>::Zero().eval();
+      const auto r = c.step(axes<Q>(x), axes<Q>(v), axes<Q>(xt), target_v, scene);
+      if (r.status == Status::kInvalidData) return MPC3_INVALID_DATA;
+      for (int a = 0; a < Q; ++a) u[a] = r.control(a);
+      last_rows = r.keepout_rows;
+      if (info) *info = mpc3_step_info{r.iterations, r.keepout_rows, r.keepout_dropped};
+      return to_c(r.status);
+    }
+    return MPC3_UNSUPPORTED_SIZE;  // not reached: keep-out cannot be enabled without rows
+  }
+  mpc3_status keepout_row(int i, int* obstacle, int* node, double* s, double* g) const override {
+    if (i < 0 || i >= last_rows) return MPC3_INVALID_DATA;
+    const auto& r = c.keepout_row(i);
+    if (obstacle) *obstacle = r.obstacle;
+    if (node) *node = r.node;
+    if (s) *s = r.s;
+    if (g)
+      for (int k = 0; k < 3; ++k) g[k] = r.g[k];
+    return MPC3_OPTIMAL;
+  }
+  int last_rows = 0;
+
   int q() const override { return Q; }
   int variables() const override { return Controller<N, Q>::kVariables; }
   int rows() const override { return Controller<N, Q>::kRows; }
@@ -91,7 +213,8 @@ struct ControllerImpl final : MpcBase {
   void reset() override { c.reset(); }
   mpc3_status step(const double* x, const double* v, const double* xt, const double* vt, double* u,
                    int* iterations) override {
-    return step_impl<Controller<N, Q>, Q>(c, x, v, xt, vt, u, iterations);
+    last_rows = 0;
+    return step_impl<Controller<N, Q, double, K>, Q>(c, x, v, xt, vt, u, iterations);
   }
   mpc3_status plan(double* alpha, double* slack) const override {
     if (!c.plan().valid) return MPC3_INVALID_DATA;

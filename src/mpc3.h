@@ -249,6 +249,65 @@ MPC3_API mpc3_status mpc3_scale_factor_polytopes(const mpc3_polytope *chaser,
                                                  const mpc3_polytope *target,
                                                  const double *pose_t,
                                                  mpc3_scale_factor_result *out);
+
+/* ---- keep-out constraints in the controller (include/mpc3/keepout.hpp) --------------------
+ * For q >= 3 (axes 0..2 are the position). Each step with keep-out: solve without keep-out rows,
+ * evaluate s at the plan's n+1 nodes against each obstacle within activation_radius of the
+ * current position, add  g . (r(tau_k) - r_o) >= threshold - softness * slack  (g = ds/dr_c)
+ * where s < threshold, re-solve; `passes` rounds. The rows are exact at their linearisation
+ * point and conservative elsewhere (s is convex and 1-homogeneous in the relative position for
+ * fixed attitudes). Capacity: mpc3_controller_keepout_capacity rows; when more nodes want one,
+ * those with the smallest s get it and the rest are counted in keepout_dropped. A goal straight
+ * behind an obstacle's face stops the chaser in front of it (safe, short of the goal). */
+enum {
+  MPC3_MAX_OBSTACLES = 4 /* obstacles per controller compiled into the library */
+};
+
+typedef struct mpc3_keepout_options {
+  int enabled;              /* 0 (default): steps ignore the obstacles */
+  double threshold;         /* s_thr > 0, default 1.5 */
+  double activation_radius; /* >= 0 [m], distance of the chaser from an obstacle, default +inf */
+  double softness;          /* >= 0, default 0.1; 0: hard (the QP can become infeasible) */
+  int passes;               /* >= 1 evaluate-and-re-solve rounds per step, default 2 */
+  int from_previous_plan;   /* nonzero (default): linearise at the previous plan's node when s
+                               is larger there (slides around corners) */
+  int lp_iterations;        /* >= 1, iteration cap of each scale-factor LP, default 100 */
+} mpc3_keepout_options;
+
+typedef struct mpc3_step_info {
+  int iterations;      /* active-set changes, all solves of the step */
+  int keepout_rows;    /* keep-out rows in the final solve */
+  int keepout_dropped; /* nodes that wanted a row but found the capacity full */
+} mpc3_step_info;
+
+MPC3_API void mpc3_keepout_options_default(mpc3_keepout_options *options);
+/* Keep-out rows the controller can hold (2(n+1) for q >= 3, 0 otherwise). */
+MPC3_API int mpc3_controller_keepout_capacity(const mpc3_controller *controller);
+/* Sets the options and copies (and checks) the chaser's polytope and num_obstacles obstacle
+ * polytopes (0..MPC3_MAX_OBSTACLES; obstacles may be NULL when 0). MPC3_INVALID_DATA (nothing
+ * changed) for invalid options or polytopes; MPC3_UNSUPPORTED_SIZE for enabled options and
+ * q < 3; MPC3_NULL_ARGUMENT for a NULL controller, options or chaser. */
+MPC3_API mpc3_status mpc3_controller_set_keepout(mpc3_controller *controller,
+                                                 const mpc3_keepout_options *options,
+                                                 const mpc3_polytope *chaser,
+                                                 const mpc3_polytope *obstacles,
+                                                 int num_obstacles);
+/* mpc3_controller_step with keep-out: chaser_attitude is the chaser's unit quaternion w, x, y, z
+ * held over the horizon (NULL: identity); obstacle_poses has 7 doubles per obstacle set
+ * (position, unit quaternion; may be NULL when there are none). With disabled options it is
+ * mpc3_controller_step. info_out may be NULL. */
+MPC3_API mpc3_status mpc3_controller_step_keepout(mpc3_controller *controller,
+                                                  const double *position, const double *velocity,
+                                                  const double *target_position,
+                                                  const double *target_velocity,
+                                                  const double *chaser_attitude,
+                                                  const double *obstacle_poses,
+                                                  double *control_out, mpc3_step_info *info_out);
+/* Keep-out row i < keepout_rows of the last step: its obstacle, node (0..n), s at that node
+ * before the re-solve, and gradient g (3). Any output may be NULL. */
+MPC3_API mpc3_status mpc3_controller_keepout_row(const mpc3_controller *controller, int i,
+                                                 int *obstacle, int *node, double *s,
+                                                 double *gradient);
 /* MPC3_CDEF_END */
 
 #ifdef __cplusplus

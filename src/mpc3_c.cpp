@@ -246,6 +246,44 @@ mpc3_status mpc3_controller_qp(const mpc3_controller* c, const double* x, const 
   return MPC3_OPTIMAL;
 }
 
+/* ---- keep-out ---- */
+
+void mpc3_keepout_options_default(mpc3_keepout_options* o) {
+  if (!o) return;
+  const mpc3::KeepOutOptions<double> k;
+  *o = mpc3_keepout_options{k.enabled ? 1 : 0, k.threshold, k.activation_radius, k.softness,
+                            k.passes, k.from_previous_plan ? 1 : 0, k.lp_iterations};
+}
+int mpc3_controller_keepout_capacity(const mpc3_controller* c) {
+  return c ? c->impl->keepout_capacity() : 0;
+}
+mpc3_status mpc3_controller_set_keepout(mpc3_controller* c, const mpc3_keepout_options* o,
+                                        const mpc3_polytope* chaser,
+                                        const mpc3_polytope* obstacles, int num_obstacles) {
+  if (!c || !o || !chaser || (num_obstacles > 0 && !obstacles)) return MPC3_NULL_ARGUMENT;
+  if (num_obstacles < 0 || num_obstacles > MPC3_MAX_OBSTACLES) return MPC3_INVALID_DATA;
+  mpc3::capi::Poly ch, obs[MPC3_MAX_OBSTACLES];
+  if (!mpc3::capi::polytope_from_struct(*chaser, ch)) return MPC3_INVALID_DATA;
+  for (int i = 0; i < num_obstacles; ++i)
+    if (!mpc3::capi::polytope_from_struct(obstacles[i], obs[i])) return MPC3_INVALID_DATA;
+  return c->impl->set_keepout(*o, ch, obs, num_obstacles);
+}
+mpc3_status mpc3_controller_step_keepout(mpc3_controller* c, const double* x, const double* v,
+                                         const double* xt, const double* vt,
+                                         const double* attitude, const double* poses, double* u,
+                                         mpc3_step_info* info) {
+  if (!c || !x || !v || !xt || !u) return MPC3_NULL_ARGUMENT;
+  if (!poses && c->impl->keepout_obstacles() > 0) return MPC3_NULL_ARGUMENT;
+  const int q = c->impl->q();
+  for (int a = 0; a < q; ++a) u[a] = 0;
+  return c->impl->step_keepout(x, v, xt, vt, attitude, poses, u, info);
+}
+mpc3_status mpc3_controller_keepout_row(const mpc3_controller* c, int i, int* obstacle, int* node,
+                                        double* s, double* gradient) {
+  if (!c) return MPC3_NULL_ARGUMENT;
+  return c->impl->keepout_row(i, obstacle, node, s, gradient);
+}
+
 /* ---- discrete baseline ---- */
 
 int mpc3_discrete_supported(int p, int q) {

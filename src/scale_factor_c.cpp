@@ -2,42 +2,25 @@
 // (include/mpc3/scale_factor.hpp) at the static face capacity MPC3_MAX_FACES.
 #include <cmath>
 
-#include "mpc3.h"
-#include "mpc3/polytope.hpp"
-#include "mpc3/scale_factor.hpp"
+#include "capi_impl.hpp"
+
+template mpc3::ScaleFactorResult<MPC3_MAX_FACES, MPC3_MAX_FACES, double> mpc3::scale_factor(
+    const mpc3::capi::Poly&, const mpc3::Pose<double>&, const mpc3::capi::Poly&,
+    const mpc3::Pose<double>&, int);
 
 namespace {
 
+using mpc3::capi::make_polytope;
+using mpc3::capi::polytope_from_struct;
+using mpc3::capi::pose_from_quaternion;
+using Poly = mpc3::capi::Poly;
 constexpr int kFaces = MPC3_MAX_FACES;
 static_assert(MPC3_MIN_FACES == 4, "mpc3::Polytope needs at least 4 faces");
-using Poly = mpc3::Polytope<kFaces, double>;
 using PoseD = mpc3::Pose<double>;
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
-bool finite(const double* v, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
-}
-
-// False for an invalid polytope (mpc3::Polytope's checks, including the face count).
-bool make_polytope(const double* A, const double* b, int faces, Poly& out) {
-  if (faces < MPC3_MIN_FACES || faces > kFaces) return false;
-  out = Poly::from_halfspaces(A, b, faces);
-  return out.valid();
-}
-
-bool polytope_from_struct(const mpc3_polytope& p, Poly& out) {
-  return make_polytope(p.normals, p.offsets, p.num_faces, out);
-}
-
-// position (3) then w, x, y, z; false for a non-finite or non-unit quaternion.
-bool pose_from_quaternion(const double* pose, PoseD& out) {
-  if (!finite(pose, 7)) return false;
-  out = PoseD::from_quaternion(Vec3(pose[0], pose[1], pose[2]), pose[3], pose[4], pose[5], pose[6]);
-  return out.valid();
-}
+bool finite(const double* v, int n) { return mpc3::capi::finite_array(v, n); }
 
 bool pose_from_rotation(const double* position, const double* rotation, PoseD& out) {
   if (!finite(position, 3) || !finite(rotation, 9)) return false;

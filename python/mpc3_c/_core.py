@@ -28,6 +28,8 @@ class StepResult(NamedTuple):
     iterations: int
     alpha: np.ndarray  # (q, n+1) tau-domain x'' Chebyshev coefficients
     slack: float
+    keepout_rows: int = 0  # keep-out rows in the final solve
+    keepout_dropped: int = 0  # nodes that wanted a keep-out row but found the capacity full
 
     @property
     def ok(self) -> bool:
@@ -281,16 +283,20 @@ class _Mpc(_Handle):
             tv = state_vector(target_velocity, "target_velocity", q)
         return p, v, tp, tv
 
-    def _step(self, position: Any, velocity: Any, target_position: Any, target_velocity: Any):
+    def _step(self, position: Any, velocity: Any, target_position: Any, target_velocity: Any,
+              call: Any = None):
         ffi, lib = _ffi.load()
         p, v, tp, tv = self._states(position, velocity, target_position, target_velocity)
         handle = self._h()
         control = np.zeros(self._q)
         iterations = ffi.new("int *")
-        code = getattr(lib, f"mpc3_{self._prefix}_step")(
-            handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv), _out(ffi, control),
-            iterations,
-        )
+        if call is None:
+            code = getattr(lib, f"mpc3_{self._prefix}_step")(
+                handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv),
+                _out(ffi, control), iterations,
+            )
+        else:  # the keep-out step: call(handle, p, v, tp, tv, control) -> (code, iterations)
+            code, iterations[0] = call(handle, p, v, tp, tv, control)
         status = check_call(code, f"{type(self).__name__}.step")
         plan = np.full(self._plan_shape(), np.nan)
         slack = math.nan
@@ -348,10 +354,120 @@ class Controller(_Mpc):
         velocity: Any,
         target_position: Any,
         target_velocity: Any = None,
+        *,
+        obstacle_poses: Any = None,
+        chaser_attitude: Any = None,
     ) -> StepResult:
         """One control step from the current state (q entries each) towards the target
-        (target_velocity defaults to zero)."""
-        return StepResult(*self._step(position, velocity, target_position, target_velocity))
+        (target_velocity defaults to zero).
+
+        With keep-out set (:meth:`set_keepout`), ``obstacle_poses`` gives each obstacle's pose as
+        ``(position, quaternion w-first)`` and ``chaser_attitude`` the chaser's unit quaternion
+        held over the horizon (default identity)."""
+        if obstacle_poses is None and chaser_attitude is None:
+            return StepResult(*self._step(position, velocity, target_position, target_velocity))
+        poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
+        ffi, lib = _ffi.load()
+        info = ffi.new("mpc3_step_info *")
+
+        def call(handle: Any, p: Any, v: Any, tp: Any, tv: Any, control: np.ndarray):
+            code = lib.mpc3_controller_step_keepout(
+                handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv),
+                ffi.NULL if attitude is None else _dbl(ffi, attitude),
+                ffi.NULL if poses is None else _dbl(ffi, poses), _out(ffi, control), info,
+            )
+            return code, info.iterations
+
+        result = self._step(position, velocity, target_position, target_velocity, call)
+        return StepResult(*result, int(info.keepout_rows), int(info.keepout_dropped))
+
+    # ---- keep-out -------------------------------------------------------------------------
+    @property
+    def keepout_capacity(self) -> int:
+        """Keep-out rows this controller can hold (2(n+1) for q >= 3, 0 otherwise)."""
+        return int(_ffi.lib().mpc3_controller_keepout_capacity(self._h()))
+
+    def set_keepout(
+        self,
+        chaser: Any,
+        obstacles: Any = (),
+        *,
+        enabled: bool = True,
+        threshold: float = 1.5,
+        activation_radius: float = math.inf,
+        softness: float = 0.1,
+        passes: int = 2,
+        from_previous_plan: bool = True,
+        lp_iterations: int = 100,
+    ) -> None:
+        """Keep the chaser polytope's scaling factor s >= ``threshold`` against each obstacle
+        (axes 0..2 are the position; q >= 3). Each step then solves, evaluates s at the plan's
+        nodes, adds the linearised rows ``g . (r(tau_k) - r_o) >= threshold - softness * slack``
+        where s < threshold, and re-solves (``passes`` rounds). Obstacles farther than
+        ``activation_radius`` from the chaser are ignored. A goal straight behind an obstacle's
+        face stops the chaser in front of it (safe, short of the goal). On any error nothing
+        changes."""
+        from ._keepout import Polytope, keepout_c_options
+
+        if not isinstance(chaser, Polytope):
+            raise TypeError(f"chaser must be a Polytope, got {type(chaser).__name__}")
+        obstacles = list(obstacles)
+        ffi, lib = _ffi.load()
+        if len(obstacles) > int(lib.MPC3_MAX_OBSTACLES):
+            raise ValueError(
+                f"obstacles: at most {int(lib.MPC3_MAX_OBSTACLES)} are supported, got {len(obstacles)}"
+            )
+        for i, ob in enumerate(obstacles):
+            if not isinstance(ob, Polytope):
+                raise TypeError(f"obstacles[{i}] must be a Polytope, got {type(ob).__name__}")
+        if enabled and self._q < 3:
+            raise ValueError(f"keep-out needs q >= 3 (axes 0..2 are the position), this has q={self._q}")
+        opts = keepout_c_options(
+            enabled=enabled, threshold=threshold, activation_radius=activation_radius,
+            softness=softness, passes=passes, from_previous_plan=from_previous_plan,
+            lp_iterations=lp_iterations,
+        )
+        c_chaser = chaser._c_struct()
+        c_obstacles = ffi.new("mpc3_polytope[]", max(1, len(obstacles)))
+        for i, ob in enumerate(obstacles):
+            c_obstacles[i] = ob._c_struct()[0]
+        check_call(
+            lib.mpc3_controller_set_keepout(self._h(), opts, c_chaser, c_obstacles, len(obstacles)),
+            "Controller.set_keepout",
+        )
+        self._keepout_obstacles = len(obstacles) if enabled else 0
+
+    def keepout_rows(self) -> List[Dict[str, Any]]:
+        """The keep-out rows of the last step: obstacle index, node (0..n), s at that node before
+        the re-solve, and the gradient g (3,) of the row ``g . (r(tau_node) - r_o) >= s_thr``."""
+        ffi, lib = _ffi.load()
+        handle = self._h()
+        rows = []
+        obstacle, node, s, g = ffi.new("int *"), ffi.new("int *"), ffi.new("double *"), np.zeros(3)
+        i = 0
+        while to_status(lib.mpc3_controller_keepout_row(handle, i, obstacle, node, s, _out(ffi, g))) is Status.OPTIMAL:
+            rows.append({"obstacle": int(obstacle[0]), "node": int(node[0]), "s": float(s[0]),
+                         "gradient": g.copy()})
+            i += 1
+        return rows
+
+    def _keepout_poses(self, obstacle_poses: Any, chaser_attitude: Any):
+        from ._keepout import quaternion_pose, unit_quaternion
+
+        count = getattr(self, "_keepout_obstacles", 0)
+        poses_list = [] if obstacle_poses is None else list(obstacle_poses)
+        if len(poses_list) != count:
+            raise ValueError(
+                f"obstacle_poses must have one pose per obstacle given to set_keepout ({count}), "
+                f"got {len(poses_list)}"
+            )
+        poses = None
+        if count:
+            poses = np.ascontiguousarray(
+                np.concatenate([quaternion_pose(p, f"obstacle_poses[{i}]") for i, p in enumerate(poses_list)])
+            )
+        attitude = None if chaser_attitude is None else unit_quaternion(chaser_attitude, "chaser_attitude")
+        return poses, attitude
 
     def _require_plan(self, what: str) -> None:
         if not self._has_plan:

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _ffi
 from ._options import Status, check_call, to_status
-from ._validate import as_float_array, as_numeric_array
+from ._validate import as_bool, as_float_array, as_int, as_numeric_array, as_scalar
 
 #: The face capacity of the library (``MPC3_MAX_FACES``) and the least face count.
 MAX_FACES = 32
@@ -151,6 +151,17 @@ class Polytope:
     @property
     def num_faces(self) -> int:
         return int(self._b.shape[0])
+
+    def _c_struct(self) -> Any:
+        """This polytope as a C mpc3_polytope (for the controller's keep-out)."""
+        ffi, _ = _ffi.load()
+        out = ffi.new("mpc3_polytope*")
+        out.num_faces = self.num_faces
+        for j in range(self.num_faces):
+            for k in range(3):
+                out.normals[3 * j + k] = float(self._A[j, k])
+            out.offsets[j] = float(self._b[j])
+        return out
 
     def contains(self, y: Any, tol: float = 0.0) -> bool:
         """Whether body-frame point y satisfies A y <= b + tol."""
@@ -292,3 +303,39 @@ def _rotation(q: np.ndarray) -> np.ndarray:
         ]
     )
     return np.ascontiguousarray(R.reshape(9))
+
+
+def unit_quaternion(value: Any, name: str) -> np.ndarray:
+    """A unit quaternion (w, x, y, z) as float64 (4,), within QUATERNION_TOLERANCE of unit norm."""
+    q = as_float_array(value, name, (4,), shape_text="4 entries (w, x, y, z)")
+    norm = float(np.linalg.norm(q))
+    if not abs(norm - 1.0) <= QUATERNION_TOLERANCE:
+        raise ValueError(
+            f"{name} must have unit norm (within {QUATERNION_TOLERANCE:g}), got norm {norm:.17g}"
+        )
+    return np.ascontiguousarray(q)
+
+
+def quaternion_pose(value: Any, name: str) -> np.ndarray:
+    """(position, quaternion w-first) as the 7 doubles of the C API."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise TypeError(
+            f"{name} must be a pair (position, quaternion w-first), got {type(value).__name__}"
+        )
+    position = as_float_array(value[0], f"{name} position", (3,), shape_text="3 entries")
+    return np.concatenate([position, unit_quaternion(value[1], f"{name} quaternion")])
+
+
+def keepout_c_options(**kw: Any) -> Any:
+    """Checked mpc3_keepout_options (the argument names of Controller.set_keepout)."""
+    ffi, _ = _ffi.load()
+    o = ffi.new("mpc3_keepout_options*")
+    o.enabled = 1 if as_bool(kw["enabled"], "enabled") else 0
+    o.threshold = as_scalar(kw["threshold"], "threshold", minimum=0.0, strict_minimum=True)
+    o.activation_radius = as_scalar(kw["activation_radius"], "activation_radius", allow_inf=True,
+                                    minimum=0.0)
+    o.softness = as_scalar(kw["softness"], "softness", minimum=0.0)
+    o.passes = as_int(kw["passes"], "passes", minimum=1)
+    o.from_previous_plan = 1 if as_bool(kw["from_previous_plan"], "from_previous_plan") else 0
+    o.lp_iterations = as_int(kw["lp_iterations"], "lp_iterations", minimum=1)
+    return o
