@@ -3,12 +3,15 @@
 #   m7_bench_baseline_q<Q>                       the loop without a controller (RAM baseline)
 #   m7_bench_ctl_<N>_<Q>_<double|float>          mpc3::Controller<N, Q, Scalar>
 #   m7_bench_dmpc_<P>_<Q>_<double|float>         mpc3::DiscreteMpc<P, Q, Scalar>
+#   m7_bench_ko_<N>_3_<double|float>             Controller<N, 3, Scalar, N+1> with keep-out
 # Lists of "N:Q:scalar" and "P:Q:scalar" choose the configurations (default: N = 3..8, Q = 1..6 in
 # double and float; P = 5..80 for Q = 3 and P = 5..40 for Q = 6 in double, P = 5..40 for Q = 3 in float).
 set(MPC3_M7_BENCH_CONTROLLERS "3:1:double;3:2:double;3:3:double;3:4:double;3:5:double;3:6:double;4:1:double;4:2:double;4:3:double;4:4:double;4:5:double;4:6:double;5:1:double;5:2:double;5:3:double;5:4:double;5:5:double;5:6:double;6:1:double;6:2:double;6:3:double;6:4:double;6:5:double;6:6:double;7:1:double;7:2:double;7:3:double;7:4:double;7:5:double;7:6:double;8:1:double;8:2:double;8:3:double;8:4:double;8:5:double;8:6:double;3:1:float;3:2:float;3:3:float;3:4:float;3:5:float;3:6:float;4:1:float;4:2:float;4:3:float;4:4:float;4:5:float;4:6:float;5:1:float;5:2:float;5:3:float;5:4:float;5:5:float;5:6:float;6:1:float;6:2:float;6:3:float;6:4:float;6:5:float;6:6:float;7:1:float;7:2:float;7:3:float;7:4:float;7:5:float;7:6:float;8:1:float;8:2:float;8:3:float;8:4:float;8:5:float;8:6:float" CACHE STRING
     "Controller<N,Q,Scalar> images of the M7 benchmark, as N:Q:scalar")
 set(MPC3_M7_BENCH_DISCRETE "5:3:double;10:3:double;20:3:double;40:3:double;60:3:double;80:3:double;5:6:double;10:6:double;20:6:double;40:6:double;5:3:float;10:3:float;20:3:float;40:3:float" CACHE STRING
     "DiscreteMpc<P,Q,Scalar> images of the M7 benchmark, as P:Q:scalar")
+set(MPC3_M7_BENCH_KEEPOUT "3:double;3:float;5:double;5:float;8:double;8:float" CACHE STRING
+    "Controller<N,3,Scalar,N+1> images with keep-out of the M7 benchmark, as N:scalar")
 set(MPC3_M7_BENCH_STEPS 400 CACHE STRING "Closed-loop steps per pass of the M7 benchmark")
 
 set(bench_images "")
@@ -37,6 +40,14 @@ foreach(c IN LISTS MPC3_M7_BENCH_DISCRETE)
   mpc3_m7_bench(m7_bench_dmpc_${p}_${q}_${s} MPC3_BENCH_KIND=2 MPC3_BENCH_P=${p} MPC3_BENCH_Q=${q}
                 MPC3_BENCH_SCALAR=${s})
   list(APPEND bench_qs "${q}:${s}")
+endforeach()
+foreach(c IN LISTS MPC3_M7_BENCH_KEEPOUT)
+  string(REPLACE ":" ";" f "${c}")
+  list(GET f 0 n)
+  list(GET f 1 s)
+  mpc3_m7_bench(m7_bench_ko_${n}_3_${s} MPC3_BENCH_KIND=3 MPC3_BENCH_N=${n} MPC3_BENCH_Q=3
+                MPC3_BENCH_SCALAR=${s})
+  list(APPEND bench_qs "3:${s}")
 endforeach()
 # One baseline per axis count and scalar (the plant state and the PD law are Q-sized).
 list(REMOVE_DUPLICATES bench_qs)

@@ -3,6 +3,9 @@
 //   MPC3_BENCH_KIND 0: baseline (the same loop and bookkeeping, a PD law instead of a controller)
 //                   1: mpc3::Controller<MPC3_BENCH_N, MPC3_BENCH_Q, MPC3_BENCH_SCALAR>
 //                   2: mpc3::DiscreteMpc<MPC3_BENCH_P, MPC3_BENCH_Q, MPC3_BENCH_SCALAR>
+//                   3: mpc3::Controller<MPC3_BENCH_N, 3, MPC3_BENCH_SCALAR, N + 1> with keep-out
+//                      against a 20 cm cube on the first leg's straight path (the Teensy image's
+//                      scene: 5 cm chaser cube, s_thr 1.5, active within 0.4 m)
 // The closed loop: a Q-axis double integrator, docking-like soft limits |u| <= 0.01 (softness 0.01),
 // |v| <= 0.02 (softness 0.1), horizon 10 s, Ts 0.5 s, a target change half way, a small
 // deterministic velocity disturbance. Pass 1 steps warm (the default), pass 2 replays the loop with
@@ -33,7 +36,7 @@
 #define MPC3_STR2(x) #x
 #define MPC3_STR(x) MPC3_STR2(x)
 
-#if MPC3_BENCH_KIND == 1
+#if MPC3_BENCH_KIND == 1 || MPC3_BENCH_KIND == 3
 #include <mpc3/controller.hpp>
 #elif MPC3_BENCH_KIND == 2
 #include <mpc3/discrete_mpc.hpp>
@@ -55,6 +58,30 @@ using Axes = Eigen::Matrix<Scalar, Q, 1>;
 using Mpc = mpc3::Controller<MPC3_BENCH_N, Q, Scalar>;
 #elif MPC3_BENCH_KIND == 2
 using Mpc = mpc3::DiscreteMpc<MPC3_BENCH_P, Q, Scalar>;
+#elif MPC3_BENCH_KIND == 3
+static_assert(Q == 3, "the keep-out scene is three-dimensional");
+struct Mpc {
+  using Controller = mpc3::Controller<MPC3_BENCH_N, Q, Scalar, MPC3_BENCH_N + 1>;
+  using Box = mpc3::Polytope<6, Scalar>;
+  Controller c;
+  Box chaser = Box::box(Axes::Constant(Scalar(0.05)));
+  Box obstacle = Box::box(Axes::Constant(Scalar(0.1)));
+  mpc3::Pose<Scalar> pose{Axes(Scalar(0.5), Scalar(-0.25), Scalar(0.1)),
+                          Eigen::Matrix<Scalar, 3, 3>::Identity()};
+  mpc3::KeepOutScene<6, 6, Scalar> scene;
+  mpc3::Status configure(const mpc3::Options<Q, Scalar>& o) {
+    mpc3::KeepOutOptions<Scalar> k;
+    k.enabled = true;
+    k.activation_radius = Scalar(0.4);
+    scene.chaser = &chaser, scene.obstacles = &obstacle, scene.obstacle_poses = &pose, scene.count = 1;
+    const mpc3::Status s = c.configure(o);
+    return s == mpc3::Status::kOptimal ? c.set_keepout(k) : s;
+  }
+  typename Controller::Result step(const Axes& x, const Axes& v, const Axes& t) {
+    return c.step(x, v, t, Axes::Zero(), scene);
+  }
+  void reset() { c.reset(); }
+};
 #else
 // The baseline: no controller, a PD law with the same interface.
 struct Mpc {
@@ -76,6 +103,7 @@ struct Mpc {
 Mpc mpc;  // static: in .bss (plus .data), counted by the size difference to the baseline
 std::uint32_t warm_ticks[kSteps], cold_ticks[kSteps];
 int warm_iterations[kSteps];
+int max_keepout_rows = 0;  // over both passes (kind 3)
 
 // ---- SysTick (24-bit down-counter on the processor clock) ---------------------------------------
 volatile std::uint32_t& reg(std::uintptr_t a) { return *reinterpret_cast<volatile std::uint32_t*>(a); }
@@ -150,6 +178,9 @@ PassResult run_pass(bool cold, std::uint32_t* ticks) {
     const std::uint32_t t1 = now();
     ticks[k] = elapsed(t0, t1);
     if (!cold) warm_iterations[k] = r.iterations;
+#if MPC3_BENCH_KIND == 3
+    max_keepout_rows = std::max(max_keepout_rows, r.keepout_rows);
+#endif
     pr.iterations += r.iterations;
     if (r.status != mpc3::Status::kOptimal) ++pr.not_optimal;
     const Scalar ts = Scalar(0.5);
@@ -212,6 +243,9 @@ int main() {
 
 #if MPC3_BENCH_KIND == 1
   std::printf("BENCH {\"kind\":\"controller\",\"n\":%d,\"q\":%d,", MPC3_BENCH_N, Q);
+#elif MPC3_BENCH_KIND == 3
+  std::printf("BENCH {\"kind\":\"keepout\",\"n\":%d,\"q\":%d,\"max_keepout_rows\":%d,", MPC3_BENCH_N, Q,
+              max_keepout_rows);
 #elif MPC3_BENCH_KIND == 2
   std::printf("BENCH {\"kind\":\"discrete\",\"p\":%d,\"q\":%d,", MPC3_BENCH_P, Q);
 #else

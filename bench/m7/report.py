@@ -40,7 +40,7 @@ def load(images, raw):
         if r["kind"] == "baseline":
             base[(r["q"], r["scalar"])] = r
     for r in rows.values():
-        if r["kind"] in ("controller", "discrete"):
+        if r["kind"] in ("controller", "discrete", "keepout"):
             b = base.get((r["q"], r["scalar"]))
             if b:
                 r["static_ram_bytes"] = r["data_bytes"] + r["bss_bytes"] - b["data_bytes"] - b["bss_bytes"]
@@ -59,16 +59,22 @@ def table(results):
                  key=lambda r: (r["scalar"] != "double", r["n"], r["q"]))
     dmp = sorted((r for r in results if r["kind"] == "discrete"),
                  key=lambda r: (r["scalar"] != "double", r["q"], r["p"]))
+    ko = sorted((r for r in results if r["kind"] == "keepout"),
+                key=lambda r: (r["scalar"] != "double", r["n"]))
     head = ("| configuration | warm mean | warm median | warm worst | cold worst | iter/step warm | "
             "static RAM B | stack step B | stack configure B | target |")
     print("Guest instructions per step() under QEMU -icount shift=0 (instructions, NOT cycles); "
           "RAM in bytes.\n")
     print(head)
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
-    for r in ctl + dmp:
+    for r in ctl + dmp + ko:
         if r["kind"] == "controller":
             name = f"Controller<{r['n']},{r['q']},{r['scalar']}>"
             key = ("controller", r["n"], r["q"], r["scalar"])
+        elif r["kind"] == "keepout":
+            name = (f"Controller<{r['n']},3,{r['scalar']},{r['n'] + 1}> keep-out "
+                    f"(rows <= {r['max_keepout_rows']})")
+            key = None
         else:
             name = f"DiscreteMpc<{r['p']},{r['q']},{r['scalar']}>"
             key = None

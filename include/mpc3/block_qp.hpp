@@ -269,7 +269,7 @@ class BlockQp {
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
   Eigen::Matrix<S, NB, Q> v_;
   S d_lo_[kRows], d_hi_[kRows];
-  Eigen::Matrix<S, (K > 0 ? NB : 1), NB, Eigen::RowMajor> basis_[K > 0 ? 3 : 1];
+  Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;
   ActiveSetSolver<Rows> solver_;

@@ -57,8 +57,8 @@ void integrate(const In& c, Out& out) {
       out(2) += ck / 4;
       out(0) -= ck / 4;
     } else {
-      out(k + 1) += ck / (2 * (k + 1));
-      out(k - 1) -= ck / (2 * (k - 1));
+      out(k + 1) += ck / S(2 * (k + 1));
+      out(k - 1) -= ck / S(2 * (k - 1));
       out(0) -= ck * ((k % 2 == 0) ? S(1) : S(-1)) / S(k * k - 1);
     }
   }

@@ -60,7 +60,7 @@ class Controller {
       if (!Qp::axis_ok(axes[a])) return Status::kInvalidData;
     const typename Transcription::Ops ops;  // positions at the nodes: the keep-out rows' basis
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
-    nodes_ = ops.nodes.template cast<Scalar>();
+    if constexpr (K > 0) nodes_ = ops.nodes.template cast<Scalar>();
     qp_.solver().set_max_iterations(o.max_iterations);
     qp_.solver().reset();
     options_ = o;
@@ -256,7 +256,8 @@ class Controller {
   Opts options_;
   Plan<N, Q, Scalar> plan_;
   Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
-  Eigen::Matrix<Scalar, kCoeffs, 1> nodes_ = Eigen::Matrix<Scalar, kCoeffs, 1>::Zero();
+  // Keep-out only (a single unused entry without keep-out rows).
+  Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), 1> nodes_;
   KeepOutOptions<Scalar> keepout_;
   KeepOutCandidate<Scalar> keepout_rows_[K > 0 ? K : 1];
   const Eigen::Matrix<Scalar, 1, kCoeffs> start_ = start_row();  // T(-1)
