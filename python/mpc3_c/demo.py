@@ -4,6 +4,8 @@
    dt = 2.5 s): MPC^3 (n = 3) and the conventional discrete MPC side by side, same weights.
 2. Three axes to the origin with the paper's TPODS limits: |v| <= 0.02 m/s (softness 0.1) and
    |F| <= 10 mN per axis (softness 0.01), for a 1 kg chaser (u = F/m).
+3. Keep-out: the same limits, a 20 cm cube on the straight path to the goal, a 5 cm chaser cube,
+   s_thr = 1.5: the path and the scaling factor s(t) with and without keep-out.
 
 Both loops run the real plant (exact zero-order-hold double integrator) between control steps.
 PNG plots go to out/ (or the directory given with --out); a summary is printed.
@@ -18,7 +20,7 @@ from typing import Dict, List
 
 import numpy as np
 
-from . import Controller, DiscreteMpc
+from . import Controller, DiscreteMpc, Polytope, scale_factor
 
 TS = 0.5  # control period [s]
 
@@ -159,6 +161,53 @@ def point_to_point(out: str, plt) -> Dict[str, float]:
     }
 
 
+def keepout(out: str, plt) -> Dict[str, float]:
+    limits = dict(horizon=10.0, u_min=-0.01, u_max=0.01, u_softness=0.01, v_min=-0.02, v_max=0.02,
+                  v_softness=0.1)
+    chaser, obstacle = Polytope.box(0.05), Polytope.box(0.1)
+    at, identity, goal = np.array([0.3, 0.32, 0.0]), np.array([1.0, 0, 0, 0]), np.array([0.6, 0.6, 0.0])
+    runs = {}
+    for name, guarded in (("without keep-out", False), ("with keep-out", True)):
+        ctl = Controller(3, 3, **limits)
+        if guarded:
+            ctl.set_keepout(chaser, [obstacle], threshold=1.5)
+        x, v = np.zeros(3), np.zeros(3)
+        path, s_t, t_fine = [], [], []
+        for k in range(400):
+            r = ctl.step(x, v, goal, obstacle_poses=[(at, identity)]) if guarded else ctl.step(x, v, goal)
+            if not r.ok:
+                raise RuntimeError(f"keep-out demo, step {k}: {r.status.name}")
+            for t in np.linspace(0, TS, 5, endpoint=False):  # the applied trajectory between steps
+                p = x + v * t + 0.5 * r.control * t * t
+                path.append(p)
+                t_fine.append(k * TS + t)
+                s_t.append(scale_factor(chaser, (p, identity), obstacle, (at, identity)).s)
+            x, v = plant(x, v, r.control)
+        runs[name] = (np.array(path), np.array(t_fine), np.array(s_t), float(np.linalg.norm(x - goal)))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
+    for name, (path, t, s_t, _) in runs.items():
+        ax[0].plot(path[:, 0], path[:, 1], label=name)
+        ax[1].plot(t, s_t, label=name)
+    ax[0].add_patch(plt.Rectangle((at[0] - 0.1, at[1] - 0.1), 0.2, 0.2, color="grey", alpha=0.5,
+                                  label="obstacle (20 cm cube)"))
+    ax[0].plot(*goal[:2], "k*", label="goal")
+    ax[0].set(xlabel="x [m]", ylabel="y [m]", title="path of the chaser centre (5 cm cube)", aspect="equal")
+    ax[1].axhline(1.0, color="r", lw=1, label="contact (s = 1)")
+    ax[1].axhline(1.5, color="k", lw=1, ls=":", label="s_thr = 1.5")
+    ax[1].set(xlabel="t [s]", ylabel="scaling factor s", title="s on a 0.1 s grid (first 80 s)",
+              xlim=(0, 80), ylim=(0, 4))
+    for a in ax:
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    path = os.path.join(out, "keepout.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return {"path": path, "min_s_plain": float(runs["without keep-out"][2].min()),
+            "min_s_keepout": float(runs["with keep-out"][2].min()),
+            "error_keepout": runs["with keep-out"][3]}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out", help="directory for the PNG plots (default: out)")
@@ -171,6 +220,7 @@ def main(argv=None) -> int:
     os.makedirs(args.out, exist_ok=True)
     a = fig3(args.out, plt)
     b = point_to_point(args.out, plt)
+    c = keepout(args.out, plt)
     print("mpc3 demo")
     print(f"1. paper Fig. 3: 1-DoF, Ts = 0.5 s, p = 5 (dt = 2.5 s), n = 3, x0 = 1 m -> 0  [{a['path']}]")
     print(f"   first control u(t0): MPC^3 {a['u0_mpc3']:+.4f}, discrete {a['u0_discrete']:+.4f} m/s^2")
@@ -184,6 +234,9 @@ def main(argv=None) -> int:
           f"within 1 cm after {b['settle_time']:.1f} s, final error {b['final_error']:.1e} m")
     print(f"   active-set iterations per step: mean {b['mean_iterations']:.2f}, max {b['max_iterations']}; "
           f"median step through Python {b['step_us']:.1f} us")
+    print(f"3. keep-out, 20 cm cube on the straight path, s_thr = 1.5  [{c['path']}]")
+    print(f"   min s without keep-out {c['min_s_plain']:.3f} (s < 1: collision), with keep-out "
+          f"{c['min_s_keepout']:.3f}; final error with keep-out {c['error_keepout']:.1e} m")
     return 0
 
 
