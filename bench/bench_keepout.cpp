@@ -124,17 +124,21 @@ void bench_controller(int reps) {
   const mpc3::Pose<double> pose(Vec3(0.3, 0.32, 0), Mat3::Identity());
   mpc3::KeepOutScene<6, 6> scene;
   scene.chaser = &chaser, scene.obstacles = &obstacle, scene.obstacle_poses = &pose, scene.count = 1;
+  auto far_test = scene;  // with the circumradii: far nodes need no LP
+  const double obstacle_radius = obstacle.circumradius();
+  far_test.chaser_radius = chaser.circumradius(), far_test.obstacle_radii = &obstacle_radius;
   const Vec3 goal(0.6, 0.6, 0);
   const int steps = 400;
-  std::vector<double> t_ko(steps, 1e300), t_plain(steps, 1e300);
+  std::vector<double> t_ko(steps, 1e300), t_plain(steps, 1e300), t_far(steps, 1e300);
   std::vector<int> rows(steps), it_ko(steps), it_plain(steps);
   for (int rep = 0; rep < reps; ++rep) {
-    Ctl<8> guarded;
+    Ctl<8> guarded, fast;
     Ctl<0> plain;
-    docking(guarded), docking(plain);
+    docking(guarded), docking(plain), docking(fast);
     mpc3::KeepOutOptions<double> k;
     k.enabled = true;
     guarded.set_keepout(k);
+    fast.set_keepout(k);
     Vec3 x = Vec3::Zero(), v = Vec3::Zero();
     for (int i = 0; i < steps; ++i) {
       auto t0 = Clock::now();
@@ -142,18 +146,23 @@ void bench_controller(int reps) {
       auto t1 = Clock::now();
       const auto p = plain.step(x, v, goal);  // same state, no keep-out: the base cost
       auto t2 = Clock::now();
+      fast.step(x, v, goal, Vec3::Zero(), far_test);  // the same steps, far nodes without LPs
+      auto t3 = Clock::now();
       t_ko[i] = std::min(t_ko[i], ns(t0, t1));
       t_plain[i] = std::min(t_plain[i], ns(t1, t2));
+      t_far[i] = std::min(t_far[i], ns(t2, t3));
       rows[i] = r.keepout_rows, it_ko[i] = r.iterations, it_plain[i] = p.iterations;
       x += 0.5 * v + 0.125 * r.control;
       v += 0.5 * r.control;
     }
   }
-  std::vector<double> active, active_plain, inactive;
+  std::vector<double> active, active_plain, inactive, inactive_far, active_far;
   int max_rows = 0, max_it = 0;
   for (int i = 0; i < steps; ++i) {
-    if (rows[i] > 0) active.push_back(t_ko[i]), active_plain.push_back(t_plain[i]);
-    else inactive.push_back(t_ko[i]);
+    if (rows[i] > 0)
+      active.push_back(t_ko[i]), active_plain.push_back(t_plain[i]), active_far.push_back(t_far[i]);
+    else
+      inactive.push_back(t_ko[i]), inactive_far.push_back(t_far[i]);
     max_rows = std::max(max_rows, rows[i]), max_it = std::max(max_it, it_ko[i]);
   }
   std::printf("\nController<3,3> step, docking limits, cube obstacle on the straight path (test_keepout),"
@@ -169,6 +178,9 @@ void bench_controller(int reps) {
   if (!inactive.empty())
     std::printf("  %-44s median %7.0f  (%zu steps: s >= s_thr at every node, one solve + LPs)\n",
                 "keep-out on, no row needed", median(inactive), inactive.size());
+  if (!active_far.empty() && !inactive_far.empty())
+    std::printf("  %-44s median %7.0f  (rows active) and %7.0f (no row needed)\n",
+                "the same with circumradii (far nodes: no LP)", median(active_far), median(inactive_far));
 }
 
 }  // namespace

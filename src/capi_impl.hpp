@@ -144,7 +144,8 @@ struct ControllerImpl final : MpcBase {
   Controller<N, Q, double, K> c;
   Poly chaser;
   Poly obstacles[MPC3_MAX_OBSTACLES];
-  int num_obstacles = 0;
+  double chaser_radius = 0, obstacle_radii[MPC3_MAX_OBSTACLES] = {};  // circumradii, for the
+  int num_obstacles = 0;                                              // LP-free far test
 
   int keepout_capacity() const override { return K; }
   int keepout_obstacles() const override { return c.keepout().enabled ? num_obstacles : 0; }
@@ -155,7 +156,8 @@ struct ControllerImpl final : MpcBase {
     if (K == 0 && k.enabled) return MPC3_UNSUPPORTED_SIZE;
     if (c.set_keepout(k) != Status::kOptimal) return MPC3_INVALID_DATA;
     chaser = ch;
-    for (int i = 0; i < n; ++i) obstacles[i] = obs[i];
+    chaser_radius = ch.circumradius();
+    for (int i = 0; i < n; ++i) obstacles[i] = obs[i], obstacle_radii[i] = obs[i].circumradius();
     num_obstacles = n;
     return MPC3_OPTIMAL;
   }
@@ -179,6 +181,8 @@ struct ControllerImpl final : MpcBase {
       scene.obstacles = obstacles;
       scene.obstacle_poses = obstacle_poses;
       scene.count = num_obstacles;
+      scene.chaser_radius = chaser_radius;
+      scene.obstacle_radii = obstacle_radii;
       const Eigen::Matrix<double, Q, 1> target_v =
           vt ? axes<Q>(vt) : Eigen::Matrix<double, Q, 1>::Zero().eval();
       const auto r = c.step(axes<Q>(x), axes<Q>(v), axes<Q>(xt), target_v, scene);

@@ -216,6 +216,10 @@ class Controller {
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
+        if (scene.obstacle_radii &&
+            (at[k] - obstacle.position).norm() >=
+                keepout_.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
+          continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
         const auto sf = scale_factor(*scene.chaser, Pose<Scalar>(at[k], scene.chaser_attitude),
                                      scene.obstacles[o], obstacle, keepout_.lp_iterations);
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;

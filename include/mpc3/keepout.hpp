@@ -64,10 +64,20 @@ struct KeepOutScene {
   const Polytope<Fo, Scalar>* obstacles = nullptr;
   const Pose<Scalar>* obstacle_poses = nullptr;
   int count = 0;
+  // Optional (both or neither): Polytope::circumradius() of the chaser and of each obstacle. Then
+  // a node farther than s_thr (r_c + r_o) from an obstacle is known to have s >= s_thr and
+  // needs no LP (s >= |d| / (r_c + r_o): the scaled bodies lie in balls of s r_c and s r_o).
+  Scalar chaser_radius = 0;
+  const Scalar* obstacle_radii = nullptr;
 
   bool valid() const {
     if (!chaser || !chaser->valid() || count < 0 || (count > 0 && (!obstacles || !obstacle_poses)))
       return false;
+    if (obstacle_radii) {
+      if (!(std::isfinite(chaser_radius) && chaser_radius > 0)) return false;
+      for (int i = 0; i < count; ++i)
+        if (!(std::isfinite(obstacle_radii[i]) && obstacle_radii[i] > 0)) return false;
+    }
     if (!Pose<Scalar>(Eigen::Matrix<Scalar, 3, 1>::Zero(), chaser_attitude).valid()) return false;
     for (int i = 0; i < count; ++i)
       if (!obstacles[i].valid() || !obstacle_poses[i].valid()) return false;

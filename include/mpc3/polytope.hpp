@@ -91,6 +91,30 @@ class Polytope {
   const Normals& normals() const { return a_; }
   const Offsets& offsets() const { return b_; }
 
+  // The largest distance of a point of the body from its origin (the radius of the smallest ball
+  // about the origin that holds it): the farthest vertex, by enumerating the vertices (every
+  // triple of faces with independent normals whose intersection satisfies all faces). O(F^3):
+  // call it once per body, not per step. 0 for an invalid polytope.
+  Scalar circumradius() const {
+    using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+    Scalar r2 = 0;
+    const Scalar tol = Scalar(64) * std::numeric_limits<Scalar>::epsilon();
+    for (int i = 0; i < n_; ++i)
+      for (int j = i + 1; j < n_; ++j)
+        for (int k = j + 1; k < n_; ++k) {
+          Mat3 m;
+          m.row(0) = a_.row(i), m.row(1) = a_.row(j), m.row(2) = a_.row(k);
+          const Scalar det = m.determinant();
+          if (!(std::fabs(det) > tol)) continue;
+          const Vec3 y = m.inverse() * Vec3(b_(i), b_(j), b_(k));
+          bool inside = true;
+          for (int f = 0; f < n_ && inside; ++f)
+            inside = a_.row(f).dot(y) <= b_(f) * (1 + Scalar(1e3) * tol) + tol;
+          if (inside) r2 = std::fmax(r2, y.squaredNorm());
+        }
+    return std::sqrt(r2);
+  }
+
  private:
   PolytopeDefect build(const Scalar* a, const Scalar* b, int n) {
     n_ = 0;

@@ -331,6 +331,47 @@ void invalid_input_changes_nothing() {
         a.plan().alpha == b.plan().alpha);
 }
 
+// circumradius(): exact for a box and an octahedron, 0 for an invalid polytope; and the far test
+// it enables (KeepOutScene::obstacle_radii) changes no step, only skips LPs.
+void circumradius_and_far_test() {
+  const auto box = mpc3::Polytope<8, double>::box(Vec3<double>(0.1, 0.2, 0.3));
+  CHECK_NEAR(box.circumradius(), std::sqrt(0.01 + 0.04 + 0.09), 1e-15);
+  double a[24], b[8];
+  for (int i = 0; i < 8; ++i) {
+    a[3 * i] = i & 1 ? -1 : 1, a[3 * i + 1] = i & 2 ? -1 : 1, a[3 * i + 2] = i & 4 ? -1 : 1;
+    b[i] = 2;  // |x| + |y| + |z| <= 2
+  }
+  using P8 = mpc3::Polytope<8, double>;
+  CHECK_NEAR(P8::from_halfspaces(a, b, 8).circumradius(), 2.0, 1e-14);
+  CHECK(P8().circumradius() == 0);
+
+  Scene<double> sc({0.3, 0.32, 0}, rot_z<double>(10), Mat3<double>::Identity());
+  auto fast = sc.scene;
+  const double radius = sc.obstacle.circumradius();
+  fast.chaser_radius = sc.chaser.circumradius();
+  fast.obstacle_radii = &radius;
+  C4 a1, a2;
+  a1.configure(docking_options<C4>()), a2.configure(docking_options<C4>());
+  a1.set_keepout(enabled()), a2.set_keepout(enabled());
+  Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero();
+  const Vec3<double> goal(0.6, 0.6, 0);
+  bool same = true;
+  int rows = 0;
+  for (int k = 0; k < 400; ++k) {
+    const auto r1 = a1.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
+    const auto r2 = a2.step(x, v, goal, Vec3<double>::Zero(), fast);
+    same = same && r1.status == r2.status && r1.keepout_rows == r2.keepout_rows &&
+           a1.plan().alpha == a2.plan().alpha;
+    rows += r1.keepout_rows;
+    x += v * 0.5 + 0.125 * r1.control;
+    v += 0.5 * r1.control;
+  }
+  CHECK(same && rows > 0);
+  const double zero = 0;
+  fast.obstacle_radii = &zero;  // radii must be positive
+  CHECK(a2.step(x, v, goal, Vec3<double>::Zero(), fast).status == mpc3::Status::kInvalidData);
+}
+
 void no_heap() {
 #ifndef MPC3_MALLOC_TRAP
   Scene<double> sc({0.3, 0.32, 0}, Mat3<double>::Identity(), Mat3<double>::Identity());
@@ -371,6 +412,7 @@ int main() {
   capacity_keeps_the_most_critical();
   switches();
   invalid_input_changes_nothing();
+  circumradius_and_far_test();
   no_heap();
   single_precision();
   return check::summary("test_keepout");
