@@ -183,3 +183,49 @@ def test_keepout_arguments_are_checked():
     r1 = ctl.step(x, v, goal, obstacle_poses=[pose])
     r2 = fresh.step(x, v, goal, obstacle_poses=[pose])
     assert np.array_equal(r1.alpha, r2.alpha) and r1.iterations == r2.iterations
+
+
+def test_c_api_keepout_null_and_range_arguments():
+    """The C functions themselves: NULL pointers and out-of-range counts change nothing."""
+    from mpc3_c import _ffi
+
+    ffi, lib = _ffi.load()
+    opts = ffi.new("mpc3_options*")
+    lib.mpc3_options_default(opts)
+    out = ffi.new("mpc3_controller**")
+    assert lib.mpc3_controller_create(3, 3, opts, out) == lib.MPC3_OPTIMAL
+    c = ffi.gc(out[0], lib.mpc3_controller_destroy)
+    ko = ffi.new("mpc3_keepout_options*")
+    lib.mpc3_keepout_options_default(ko)
+    assert ko.enabled == 0 and ko.threshold == 1.5 and ko.passes == 2 and ko.from_previous_plan == 1
+    ko.enabled = 1
+    box = ffi.new("mpc3_polytope*")
+    assert lib.mpc3_polytope_box(ffi.new("double[3]", [0.1, 0.1, 0.1]), box) == lib.MPC3_OPTIMAL
+    assert lib.mpc3_controller_set_keepout(ffi.NULL, ko, box, box, 1) == lib.MPC3_NULL_ARGUMENT
+    assert lib.mpc3_controller_set_keepout(c, ffi.NULL, box, box, 1) == lib.MPC3_NULL_ARGUMENT
+    assert lib.mpc3_controller_set_keepout(c, ko, ffi.NULL, box, 1) == lib.MPC3_NULL_ARGUMENT
+    assert lib.mpc3_controller_set_keepout(c, ko, box, ffi.NULL, 1) == lib.MPC3_NULL_ARGUMENT
+    assert lib.mpc3_controller_set_keepout(c, ko, box, box, -1) == lib.MPC3_INVALID_DATA
+    assert lib.mpc3_controller_set_keepout(c, ko, box, box, lib.MPC3_MAX_OBSTACLES + 1) == lib.MPC3_INVALID_DATA
+    bad = ffi.new("mpc3_polytope*")  # zero faces
+    assert lib.mpc3_controller_set_keepout(c, ko, bad, box, 1) == lib.MPC3_INVALID_DATA
+    assert lib.mpc3_controller_set_keepout(c, ko, box, box, 1) == lib.MPC3_OPTIMAL
+    x = ffi.new("double[3]", [0.0, 0.0, 0.0])
+    goal = ffi.new("double[3]", [0.6, 0.6, 0.0])
+    u = ffi.new("double[3]")
+    pose = ffi.new("double[7]", [0.3, 0.32, 0.0, 1.0, 0.0, 0.0, 0.0])
+    info = ffi.new("mpc3_step_info*")
+    step = lib.mpc3_controller_step_keepout
+    assert step(c, x, x, goal, ffi.NULL, ffi.NULL, ffi.NULL, u, info) == lib.MPC3_NULL_ARGUMENT
+    assert step(c, ffi.NULL, x, goal, ffi.NULL, ffi.NULL, pose, u, info) == lib.MPC3_NULL_ARGUMENT
+    assert step(c, x, x, goal, ffi.NULL, ffi.new("double[4]", [2.0, 0, 0, 0]), pose, u, info) == lib.MPC3_INVALID_DATA
+    assert step(c, x, x, goal, ffi.NULL, ffi.NULL, pose, u, ffi.NULL) == lib.MPC3_OPTIMAL
+    assert lib.mpc3_controller_keepout_row(c, -1, ffi.NULL, ffi.NULL, ffi.NULL, ffi.NULL) == lib.MPC3_INVALID_DATA
+    assert lib.mpc3_controller_keepout_capacity(c) == 8
+    # q < 3 cannot enable keep-out, but may set it disabled
+    assert lib.mpc3_controller_create(3, 2, opts, out) == lib.MPC3_OPTIMAL
+    c2 = ffi.gc(out[0], lib.mpc3_controller_destroy)
+    assert lib.mpc3_controller_set_keepout(c2, ko, box, box, 1) == lib.MPC3_UNSUPPORTED_SIZE
+    ko.enabled = 0
+    assert lib.mpc3_controller_set_keepout(c2, ko, box, box, 1) == lib.MPC3_OPTIMAL
+    assert lib.mpc3_controller_keepout_capacity(c2) == 0
