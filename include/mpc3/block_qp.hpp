@@ -68,12 +68,15 @@ class BlockRows {
   }
 
   S dot(int i, int side, const S* u) const {
-    S g;
-    if constexpr (K > 0)
-      if (i >= kBlockRows) return coupled_dot(i - kBlockRows, side, u);
+    if constexpr (K > 0) {
+      if (i >= kBlockRows) {
+        const S g = coupled_[i - kBlockRows].dot(CoupledSeg(u));
+        return (side < 0 ? -g : g) - coupled_soft_[i - kBlockRows] * u[kSlack];
+      }
+    }
     const int a = i / RB, r = i % RB;
-    g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
-    return (side < 0 ? -g : g) - soft(i) * u[kSlack];
+    const S g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
+    return (side < 0 ? -g : g) - soft_[a](r) * u[kSlack];
   }
   void axpy(int i, int side, S c, S* u) const {
     const S cs = side < 0 ? -c : c;
@@ -111,10 +114,6 @@ class BlockRows {
       if (i >= kBlockRows) return coupled_soft_[i - kBlockRows];
     return soft_[i / RB](i % RB);
   }
-  S coupled_dot(int j, int side, const S* u) const {
-    const S g = coupled_[j].dot(CoupledSeg(u));
-    return (side < 0 ? -g : g) - coupled_soft_[j] * u[kSlack];
-  }
 
   Block g_[Q];
   Eigen::Matrix<S, RB, 1> soft_[Q];
@@ -132,7 +131,6 @@ class BlockQp {
   static constexpr int kVars = NB * Q + 1;
   static constexpr int kBlockRows = RB * Q;
   static constexpr int kRows = RB * Q + K;
-  static constexpr int kMaxCoupled = K;
   using RowMatrix = Eigen::Matrix<double, RB, NB, kRowMajor<NB>>;
   using Basis = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>;
   using Coeffs = Eigen::Matrix<S, NB, 1>;
