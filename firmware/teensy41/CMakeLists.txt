@@ -1,4 +1,4 @@
-# The Teensy 4.1 image (i.MX RT1062): mpc3::Controller<3,3,float> in a closed loop on the board,
+# The Teensy 4.1 image (i.MX RT1062): mpc3::Controller<3,3,float> with keep-out in a closed loop on the board,
 # with our own boot header, start-up and linker script. Cross builds only (toolchains/cortex-m7.cmake).
 #
 #   mpc3_teensy41        the ELF, then (after the link) mpc3_teensy41.hex and the size report,
