@@ -145,6 +145,61 @@ void avoids_obstacle_on_straight_path() {
   }
 }
 
+// Two obstacles of different shapes, both on the straight path: each is kept out (the rows carry
+// the index of the obstacle they belong to).
+void two_obstacles() {
+  using C8 = mpc3::Controller<3, 3, double, 8>;
+  const auto chaser = mpc3::Polytope<6, double>::box(Vec3<double>::Constant(0.05));
+  const mpc3::Polytope<6, double> obstacles[2] = {
+      mpc3::Polytope<6, double>::box(Vec3<double>::Constant(0.1)),
+      mpc3::Polytope<6, double>::box(Vec3<double>(0.08, 0.15, 0.08))};
+  const mpc3::Pose<double> poses[2] = {
+      mpc3::Pose<double>(Vec3<double>(0.3, 0.32, 0), Mat3<double>::Identity()),
+      mpc3::Pose<double>(Vec3<double>(0.75, 0.85, 0.02), rot_z<double>(20))};
+  mpc3::KeepOutScene<6, 6, double> scene;
+  scene.chaser = &chaser, scene.obstacles = obstacles, scene.obstacle_poses = poses, scene.count = 2;
+  const Vec3<double> goal(1.0, 1.1, 0);
+  for (int guarded = 0; guarded < 2; ++guarded) {
+    C8 c;
+    c.configure(docking_options<C8>());
+    auto k = enabled();
+    k.enabled = guarded == 1;
+    c.set_keepout(k);
+    Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero();
+    double min_s[2] = {1e300, 1e300};
+    bool rows_name_obstacles = true, seen[2] = {false, false};
+    int failures = 0;
+    for (int step = 0; step < 1000; ++step) {
+      const auto r = c.step(x, v, goal, Vec3<double>::Zero(), scene);
+      failures += r.status != mpc3::Status::kOptimal;
+      for (int i = 0; i < r.keepout_rows; ++i) {
+        const int o = c.keepout_row(i).obstacle;
+        rows_name_obstacles = rows_name_obstacles && (o == 0 || o == 1);
+        if (o == 0 || o == 1) seen[o] = true;
+      }
+      for (int j = 0; j < 20; ++j) {
+        const double t = 0.025 * j;
+        const Vec3<double> p = x + v * t + 0.5 * r.control * t * t;
+        for (int o = 0; o < 2; ++o)
+          min_s[o] = std::fmin(min_s[o], double(mpc3::scale_factor(chaser, mpc3::Pose<double>(p, Mat3<double>::Identity()),
+                                                                   obstacles[o], poses[o]).s));
+      }
+      x += 0.5 * v + 0.125 * r.control;
+      v += 0.5 * r.control;
+    }
+    std::printf("two obstacles, keep-out %s: min s %.4f and %.4f, final error %.2e m\n",
+                guarded ? "on" : "off", min_s[0], min_s[1], (x - goal).norm());
+    CHECK(failures == 0);
+    if (guarded) {
+      CHECK(min_s[0] >= 1.3 && min_s[1] >= 1.3);
+      CHECK(rows_name_obstacles && seen[0] && seen[1]);
+      CHECK((x - goal).norm() < 0.01);
+    } else {
+      CHECK(min_s[0] < 1 && min_s[1] < 1);  // the straight path hits both
+    }
+  }
+}
+
 // Every row is exact where it was linearised from (g . d = s at that point, s is 1-homogeneous)
 // and conservative: the final plan satisfies its rows up to the slack, and then s >= s_thr -
 // softness * slack at those nodes (s(d) >= g . d for any d).
@@ -407,6 +462,7 @@ void single_precision() {
 
 int main() {
   avoids_obstacle_on_straight_path();
+  two_obstacles();
   rows_are_conservative();
   warm_equals_cold();
   capacity_keeps_the_most_critical();
