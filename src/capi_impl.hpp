@@ -152,7 +152,6 @@ struct ControllerImpl final : MpcBase {
   mpc3_status set_keepout(const mpc3_keepout_options& co, const Poly& ch, const Poly* obs,
                           int n) override {
     const KeepOutOptions<double> k = to_keepout(co);
-    if (!k.valid()) return MPC3_INVALID_DATA;
     if (K == 0 && k.enabled) return MPC3_UNSUPPORTED_SIZE;
     if (c.set_keepout(k) != Status::kOptimal) return MPC3_INVALID_DATA;
     chaser = ch;
@@ -188,14 +187,13 @@ struct ControllerImpl final : MpcBase {
       const auto r = c.step(axes<Q>(x), axes<Q>(v), axes<Q>(xt), target_v, scene);
       if (r.status == Status::kInvalidData) return MPC3_INVALID_DATA;
       for (int a = 0; a < Q; ++a) u[a] = r.control(a);
-      last_rows = r.keepout_rows;
       if (info) *info = mpc3_step_info{r.iterations, r.keepout_rows, r.keepout_dropped};
       return to_c(r.status);
     }
     return MPC3_UNSUPPORTED_SIZE;  // not reached: keep-out cannot be enabled without rows
   }
   mpc3_status keepout_row(int i, int* obstacle, int* node, double* s, double* g) const override {
-    if (i < 0 || i >= last_rows) return MPC3_INVALID_DATA;
+    if (i < 0 || i >= c.num_keepout_rows()) return MPC3_INVALID_DATA;
     const auto& r = c.keepout_row(i);
     if (obstacle) *obstacle = r.obstacle;
     if (node) *node = r.node;
@@ -204,7 +202,6 @@ struct ControllerImpl final : MpcBase {
       for (int k = 0; k < 3; ++k) g[k] = r.g[k];
     return MPC3_OPTIMAL;
   }
-  int last_rows = 0;
 
   int q() const override { return Q; }
   int variables() const override { return Controller<N, Q>::kVariables; }
@@ -217,7 +214,6 @@ struct ControllerImpl final : MpcBase {
   void reset() override { c.reset(); }
   mpc3_status step(const double* x, const double* v, const double* xt, const double* vt, double* u,
                    int* iterations) override {
-    last_rows = 0;
     return step_impl<Controller<N, Q, double, K>, Q>(c, x, v, xt, vt, u, iterations);
   }
   mpc3_status plan(double* alpha, double* slack) const override {

@@ -216,7 +216,8 @@ class BlockQp {
   }
 
   // One MPC step from the state: z = (x0 - xt, v0, vt) per axis, then solve(). A non-finite entry
-  // gives kInvalidData and changes nothing; warm_start = false forgets the working set first.
+  // gives kInvalidData and changes nothing. Otherwise the previous step's coupled rows are
+  // withdrawn (a new state needs its own), and warm_start = false forgets the working set.
   template <typename Axes>
   Status solve_state(const Axes& position, const Axes& velocity, const Axes& target_position,
                      const Axes& target_velocity, bool warm_start, Eigen::Matrix<S, 3, Q>& z,
@@ -226,6 +227,7 @@ class BlockQp {
     z.row(2) = target_velocity.transpose();
     if (!z.allFinite() || !position.allFinite() || !target_position.allFinite())
       return Status::kInvalidData;
+    clear_coupled();
     if (!warm_start) solver_.reset();
     return solve(z, alpha, slack);
   }

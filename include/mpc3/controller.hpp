@@ -72,14 +72,14 @@ class Controller {
   Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
               const Axes& target_velocity = Axes::Zero()) {
     Result r;
-    if (!finite(position, velocity, target_position, target_velocity)) return r;
-    Plan<N, Q, Scalar> p = plan_;
     Eigen::Matrix<Scalar, 3, Q> z;
-    qp_.clear_coupled();
+    Eigen::Matrix<Scalar, kCoeffs, Q> alpha;
+    Scalar slack;
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
-                               options_.warm_start, z, p.alpha, p.slack);
+                               options_.warm_start, z, alpha, slack);
+    if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
-    if (r.status == Status::kOptimal) commit(p, position, velocity, z, r);
+    if (r.status == Status::kOptimal) commit(alpha, slack, position, velocity, z, r);
     return r;
   }
 
@@ -92,13 +92,13 @@ class Controller {
     static_assert(K > 0, "keep-out needs Controller<N, Q, Scalar, K> with K > 0 rows");
     if (!keepout_.enabled) return step(position, velocity, target_position, target_velocity);
     Result r;
-    if (!scene.valid() || !finite(position, velocity, target_position, target_velocity)) return r;
-    Plan<N, Q, Scalar> p = plan_;
+    if (!scene.valid()) return r;
+    Plan<N, Q, Scalar> p = plan_;  // the plan being made: its node positions are evaluated
     p.x0 = position, p.v0 = velocity;
     Eigen::Matrix<Scalar, 3, Q> z;
-    qp_.clear_coupled();
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
                                options_.warm_start, z, p.alpha, p.slack);
+    if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     KeepOutCandidate<Scalar>* added = keepout_rows_;
     for (int pass = 0; pass < keepout_.passes && r.status == Status::kOptimal; ++pass) {
@@ -120,12 +120,13 @@ class Controller {
       r.iterations += qp_.solver().iterations();
     }
     r.keepout_rows = qp_.num_coupled();
-    if (r.status == Status::kOptimal) commit(p, position, velocity, z, r);
+    if (r.status == Status::kOptimal) commit(p.alpha, p.slack, position, velocity, z, r);
     return r;
   }
 
-  // Keep-out row i < StepResult::keepout_rows of the last step: the obstacle, the node, s there
-  // before the re-solve, and the gradient g of the row g . (r(tau_node) - r_o) >= s_thr.
+  // Keep-out row i < num_keepout_rows() of the last step: the obstacle, the node, s there before
+  // the re-solve, and the gradient g of the row g . (r(tau_node) - r_o) >= s_thr.
+  int num_keepout_rows() const { return qp_.num_coupled(); }
   const KeepOutCandidate<Scalar>& keepout_row(int i) const { return keepout_rows_[i]; }
 
   // Keep-out options (keepout.hpp); kInvalidData (nothing changed) if they are invalid or
@@ -177,14 +178,10 @@ class Controller {
   using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar, K>;
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
 
-  static bool finite(const Axes& x, const Axes& v, const Axes& xt, const Axes& vt) {
-    return x.allFinite() && v.allFinite() && xt.allFinite() && vt.allFinite() &&
-           (x - xt).allFinite();
-  }
-
-  void commit(const Plan<N, Q, Scalar>& p, const Axes& position, const Axes& velocity,
-              const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
-    plan_ = p;
+  void commit(const Eigen::Matrix<Scalar, kCoeffs, Q>& alpha, Scalar slack, const Axes& position,
+              const Axes& velocity, const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
+    plan_.alpha = alpha;
+    plan_.slack = slack;
     plan_.x0 = position;
     plan_.v0 = velocity;
     plan_.valid = true;

@@ -328,6 +328,7 @@ class Controller(_Mpc):
 
     def __init__(self, n: int, q: int, options: Optional[Options] = None, **kwargs: Any) -> None:
         super().__init__(n, q, options, kwargs)
+        self._keepout_obstacles = 0  # obstacles set by set_keepout (while enabled)
 
     @property
     def n(self) -> int:
@@ -454,7 +455,7 @@ class Controller(_Mpc):
     def _keepout_poses(self, obstacle_poses: Any, chaser_attitude: Any):
         from ._keepout import quaternion_pose, unit_quaternion
 
-        count = getattr(self, "_keepout_obstacles", 0)
+        count = self._keepout_obstacles
         poses_list = [] if obstacle_poses is None else list(obstacle_poses)
         if len(poses_list) != count:
             raise ValueError(
