@@ -140,8 +140,9 @@ class Dynamics:
 class Guidance:
     routing: bool = flag(True)  # route the approach around the target (False: straight to A)
     standoff: float = number(0.2, gt=0.0)  # acquisition point: port-to-port distance [m]
-    routing_radius: float = number(0.25, gt=0.0)  # sphere about the target centre [m]
-    routing_lead_deg: float = number(30.0, gt=0.0, lt=90.0)  # carrot ahead of the tangent point
+    routing_radius: float = number(0.2, gt=0.0)  # sphere about the target centre [m]
+    routing_clearance: float = number(1.6, gt=1.0)  # s of a routing point, with keep-out
+    routing_lead: float = number(0.1, gt=0.0)  # carrot this far beyond the tangent point [m]
     acquire_radius: float = number(0.05, gt=0.0)  # APPROACH -> ACQUISITION within this of A
     acquire_exit_radius: float = number(0.12, gt=0.0)  # ACQUISITION -> APPROACH beyond this
     fov_enter_fraction: float = number(0.8, gt=0.0, le=1.0)  # port within 0.8 x half-angle
@@ -340,6 +341,11 @@ def _check_relations(s: Scenario) -> None:
     ports = [a.port for a in s.agents]
     if len(set(ports)) != len(ports):
         raise ScenarioError(f"agents[1].port: each chaser needs its own target face, both use {ports[0]}")
+    if g.routing_clearance < k.threshold:
+        raise ScenarioError(
+            f"guidance.routing_clearance: must be >= keepout.threshold ({k.threshold:g}), "
+            f"got {g.routing_clearance:g}"
+        )
     if g.acquire_exit_radius <= g.acquire_radius:
         raise ScenarioError(
             f"guidance.acquire_exit_radius: must be > acquire_radius ({g.acquire_radius:g}) "
