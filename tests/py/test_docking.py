@@ -452,3 +452,34 @@ def test_two_chasers_dock_on_two_faces_without_touching_each_other():
     assert set(s["min_s"]) == {"chaser0-target", "chaser1-target", "chaser0-chaser1"}
     assert min(s["min_s"].values()) >= 1.0
     assert s["min_s"]["chaser0-chaser1"] >= 1.3
+
+
+def test_hcw_option_docks_in_circular_leo():
+    leo = PAPER.replace(dynamics=dataclasses.replace(PAPER.dynamics, mean_motion=0.00113))
+    s = run(leo, 0, 0).summary
+    assert s["outcome"] == "docked", s["reason"]
+    assert s["min_s_keepout_phase"]["chaser0-target"] >= 1.3
+
+
+def test_failed_solver_steps_coast_and_end_the_run_when_they_persist(monkeypatch):
+    from mpc3_c import Status, StepResult
+    from mpc3_c.docking import control
+
+    real = control.Mpc.step
+
+    def failing(self, position, velocity, goal, attitude, obstacles):
+        if len(self.iterations) < 20:  # fly normally first
+            return real(self, position, velocity, goal, attitude, obstacles)
+        self.iterations.append(0)
+        self.step_seconds.append(0.0)
+        self.failures += 1
+        self.has_plan = False
+        return StepResult(Status.ITERATION_LIMIT, np.zeros(3), 1000, np.full((3, 5), np.nan), math.nan)
+
+    monkeypatch.setattr(control.Mpc, "step", failing)
+    s = run(PAPER, 0, 0, RunOptions(trace=True))
+    assert s.summary["outcome"] == "solver failure"
+    limit = PAPER.controller.max_consecutive_failures
+    assert s.summary["agents"][0]["controller"]["solver_failures"] == limit
+    assert s.summary["t_end"] == pytest.approx((20 + limit - 1) * PAPER.controller.control_period)
+    assert np.all(s.trace["agents"][0]["force_cmd"][20:] == 0.0)  # it coasted

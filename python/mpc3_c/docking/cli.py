@@ -128,10 +128,11 @@ def table(scenario: Scenario, campaign: dict, out: str) -> str:
         + ", ".join(f"{k} {v}" for k, v in sorted(s["outcomes"].items())),
         f"  runs with s < 1   {s['runs_with_s_below_1']}",
     ]
-    for pair, st in s["min_s"].items():
-        if st["count"]:
-            lines.append(f"  min s {pair:<17} min {st['min']:.3f}  p1 {st['p01']:.3f}  "
-                         f"median {st['median']:.3f}  max {st['max']:.3f}")
+    for label, key in (("min s", "min_s"), ("  under keep-out", "min_s_keepout_phase")):
+        for pair, st in s[key].items():
+            if st["count"]:
+                lines.append(f"  {label:<15} {pair:<15} min {st['min']:.3f}  p1 {st['p01']:.3f}  "
+                             f"median {st['median']:.3f}  max {st['max']:.3f}")
     t = s["time_to_dock"]
     if t["count"]:
         lines.append(f"  time to dock      mean {t['mean']:.1f} s  min {t['min']:.1f} s  max {t['max']:.1f} s")

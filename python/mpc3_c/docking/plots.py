@@ -6,7 +6,7 @@
 * ``states.png`` (paper Fig. 6): velocity of the controlled point and force, commanded and
   delivered, with the limits.
 * ``s_campaign.png`` (paper Fig. 7): s(t) of every run with s = 1 and s_thr, and the distribution
-  of each run's minimum s.
+  of each run's minimum s while keep-out is on (the final docking, keep-out off, ends at capture).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def trajectory(result: RunResult, scenario: Scenario, path: str) -> str:
     corner = geo.target_position - h
     ax2.add_patch(plt.Rectangle(corner[:2], 2 * h[0], 2 * h[1], color="grey", alpha=0.5, label="target"))
     circle = plt.Circle(geo.target_position[:2], scenario.guidance.routing_radius, fill=False, ls=":",
-                        color="grey", label="routing sphere")
+                        color="grey", label="routing sphere (the way round)")
     ax2.add_patch(circle)
     for i, agent in enumerate(tr["agents"]):
         com, mode = agent["com"], agent["mode"]
@@ -124,7 +124,7 @@ def trajectory(result: RunResult, scenario: Scenario, path: str) -> str:
     ax3.legend(fontsize=7, loc="upper left")
     ax2.set(xlabel="x [m]", ylabel="y [m]", title="seen from +z", aspect="equal")
     ax2.grid(alpha=0.3)
-    ax2.legend(fontsize=7, loc="best")
+    ax2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4)
     s = result.summary
     fig.suptitle(f"{scenario.name}: run {s['index']} (seed {s['seed']}), {s['outcome']} at "
                  f"t = {s['t_end']:.1f} s, keep-out {'on' if s['keepout'] else 'off'}")
@@ -185,22 +185,23 @@ def s_campaign(results: List[RunResult], scenario: Scenario, path: str) -> str:
     s_thr = scenario.keepout.threshold
     for row, pair in enumerate(pairs):
         ax, hist = axes[row]
-        minima = []
         for r in results:
             ax.plot(r.s_time, r.s_min[pair], color="tab:blue", lw=0.5, alpha=0.25)
-            minima.append(r.summary["min_s"][pair])
+        overall = min(r.summary["min_s"][pair] for r in results)
         ax.axhline(1.0, color="tab:red", lw=1.2, label="s = 1 (contact)")
         ax.axhline(s_thr, color="k", lw=1, ls="--", label=f"s_thr = {s_thr:g}")
         ax.set(xlabel="t [s]", ylabel=f"s, {pair}", ylim=(0, 4),
-               title=f"smallest s of each control period on the fine grid, {len(results)} runs")
+               title=f"smallest s of each control period on the fine grid, {len(results)} runs; "
+                     f"minimum {overall:.3f}")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
-        minima = np.array(minima)
-        hist.hist(minima, bins=30, color="tab:blue", alpha=0.8)
+        # Under keep-out: chaser-target before DOCKING (keep-out is off for the final approach).
+        guarded = np.array([r.summary["min_s_keepout_phase"][pair] for r in results])
+        hist.hist(guarded, bins=30, color="tab:blue", alpha=0.8)
         hist.axvline(1.0, color="tab:red", lw=1.2)
         hist.axvline(s_thr, color="k", lw=1, ls="--")
-        hist.set(xlabel="minimum s of a run", ylabel="runs",
-                 title=f"min {minima.min():.3f}, median {np.median(minima):.3f}")
+        hist.set(xlabel="minimum s of a run under keep-out", ylabel="runs",
+                 title=f"min {guarded.min():.3f}, median {np.median(guarded):.3f}")
         hist.grid(alpha=0.3)
     fig.suptitle(f"{scenario.name}: scaling factor s (paper Fig. 7); docking runs end at capture")
     fig.tight_layout()
