@@ -360,6 +360,10 @@ def test_without_keepout_the_same_flight_collides():
     s = run(PAPER, 0, 0, RunOptions(keepout=False)).summary
     assert s["outcome"] == "collision" and s["min_s"]["chaser0-target"] < 1.0
     assert not s["keepout"]
+    # Flown on through the contact, the overlap goes deep: this is no graze.
+    through = run(PAPER, 0, 0, RunOptions(keepout=False, stop_at_contact=False)).summary
+    assert through["outcome"] == "collision" and "flown on through it" in through["reason"]
+    assert through["min_s"]["chaser0-target"] < 0.85
 
 
 def test_goal_behind_a_face_stalls_without_routing_and_docks_with_it():

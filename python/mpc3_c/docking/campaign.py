@@ -8,6 +8,7 @@ results come back ordered by i, whatever order the workers finish in.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from typing import Iterator, List, Optional, Tuple
@@ -50,7 +51,7 @@ def run_campaign(scenario: Scenario, runs: int, seed: int, options: RunOptions, 
 
     futures = {}
     for i in range(runs):
-        opts = RunOptions(keepout=options.keepout, trace=options.trace or (trace_first and i == 0))
+        opts = dataclasses.replace(options, trace=options.trace or (trace_first and i == 0))
         futures[pool.submit(run, scenario, seed, i, opts)] = i
     results: List[Optional[RunResult]] = [None] * runs
     with tqdm(total=runs, desc=f"{scenario.name} runs", unit="run", disable=not progress,

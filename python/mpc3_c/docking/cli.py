@@ -49,7 +49,12 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_positive_int("--seed", 0), default=0, metavar="S",
                    help="campaign seed; run i uses SeedSequence([S, i]) (default 0)")
     p.add_argument("--agents", type=int, choices=(1, 2), help="chasers (default: the scenario's)")
-    p.add_argument("--no-keepout", action="store_true", help="fly without keep-out rows (it collides)")
+    p.add_argument("--no-keepout", action="store_true",
+                   help="fly without keep-out: no keep-out rows, routing round the small sphere only "
+                        "(it collides)")
+    p.add_argument("--through-contact", action="store_true",
+                   help="after a contact, let the bodies pass through each other to measure how deep "
+                        "the overlap goes (the run still counts as a collision)")
     p.add_argument("--out", default=os.path.join("out", "docking"), metavar="DIR",
                    help="output directory (default out/docking)")
     p.add_argument("--workers", type=_positive_int("--workers"), default=default_workers(), metavar="K",
@@ -80,7 +85,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     p = parser()
     args = p.parse_args(argv)
     scenario = _scenario(args, p)
-    options = RunOptions(keepout=not args.no_keepout)
+    options = RunOptions(keepout=not args.no_keepout, stop_at_contact=not args.through_contact)
     os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
     start = time.perf_counter()
     try:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .._keepout import Polytope
+from .. import Polytope
 from .scenario import Scenario
 
 FACE_NORMALS = {
@@ -125,9 +125,6 @@ class Geometry:
         return Port(face, position, axis, attitude, float(self.port_body[0]))
 
     # ---- points of the chaser --------------------------------------------------------------
-    def sensor_point(self, com: np.ndarray, R: np.ndarray) -> np.ndarray:
-        return com + R @ self.sensor_offset
-
     def sensor_goal(self, com: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Where the sensor point is when the centre of mass is at ``com`` with attitude ``q``."""
         return com + matrix(q) @ self.sensor_offset

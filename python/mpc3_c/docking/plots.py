@@ -156,6 +156,14 @@ def states(result: RunResult, scenario: Scenario, path: str) -> str:
             _shade_modes(ax, t, agent["mode"])
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, loc="upper right", ncol=4)
+        # The background colours name the modes: one legend entry each, on the velocity panel.
+        from matplotlib.patches import Patch
+
+        handles, labels = ax_v.get_legend_handles_labels()
+        for m_idx in sorted(set(int(m) for m in agent["mode"])):
+            handles.append(Patch(color=MODE_COLOURS[MODES[m_idx]], alpha=0.15))
+            labels.append(MODES[m_idx])
+        ax_v.legend(handles, labels, fontsize=7, loc="upper right", ncol=4)
         ax_v.set_ylabel(f"chaser{i} velocity [m/s]")
         ax_f.set_ylabel(f"chaser{i} force [mN]")
         ax_v.set_ylim(-1.6 * v_max, 1.6 * v_max)

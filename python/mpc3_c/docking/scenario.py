@@ -130,8 +130,8 @@ class Dynamics:
     attitude_kp: float = number(1.6e-4, gt=0.0)  # [N m] per unit quaternion-vector error
     attitude_kd: float = number(8.0e-4, ge=0.0)  # [N m s]
     # White acceleration noise integrated into the velocities: Delta v = sigma sqrt(dt) N(0, 1).
-    velocity_noise: float = number(5.0e-5, ge=0.0)  # [m/s / sqrt(s)]
-    angular_velocity_noise: float = number(1.0e-5, ge=0.0)  # [rad/s / sqrt(s)]
+    velocity_noise: float = number(2.0e-4, ge=0.0)  # [m/s / sqrt(s)]
+    angular_velocity_noise: float = number(5.0e-5, ge=0.0)  # [rad/s / sqrt(s)]
     # Hill-Clohessy-Wiltshire mean motion [rad/s]; 0 = free space (the paper's case).
     mean_motion: float = number(0.0, ge=0.0)
 

@@ -35,6 +35,9 @@ KEEPOUT_MODES = (Mode.APPROACH, Mode.ACQUISITION)  # the target is a keep-out ob
 class RunOptions:
     keepout: bool = True  # False: no keep-out rows at all (to show that they are needed)
     trace: bool = False  # keep the full histories for plots (campaigns keep s per period only)
+    # False: bodies pass through each other after a contact, to measure how deep the overlap
+    # would go (the run is still a 'collision').
+    stop_at_contact: bool = True
 
 
 @dataclass
@@ -110,36 +113,62 @@ def check_clearance(scenario: Scenario, geometry: Geometry) -> None:
 
 
 def run(scenario: Scenario, seed: int, index: int, options: RunOptions = RunOptions()) -> RunResult:
-    geometry = Geometry(scenario)
-    check_clearance(scenario, geometry)
-    streams = run_streams(seed, index, len(scenario.agents))
-    keepout = options.keepout and scenario.keepout.enabled
-    chasers = []
-    for i, agent in enumerate(scenario.agents):
-        port = geometry.ports[agent.port]
-        chasers.append(_Chaser(f"chaser{i}", Plant(scenario, i, streams[i]), Guidance(scenario, geometry, port, keepout),
-                               Mpc(scenario, geometry, keepout), AgentMetrics(scenario)))
-    pairs = [(c.name, "target") for c in chasers]
-    if len(chasers) == 2:
-        pairs.append((chasers[0].name, chasers[1].name))
+    """Fly run ``index`` of ``seed``: one or two chasers until docked, contact, persistent solver
+    failure or ``duration``."""
+    loop = _Loop(scenario, seed, index, options)
     period = scenario.controller.control_period
-    substeps = scenario.dynamics.substeps
-    h = period / substeps
-    mass = scenario.chaser.mass
-    thrust_max = scenario.dynamics.thrust_max
-    max_failures = scenario.controller.max_consecutive_failures
-    min_s = {f"{a}-{b}": math.inf for a, b in pairs}
-    # The same minimum over the time the pair is under keep-out (chaser-target: not in DOCKING).
-    min_s_guarded = dict(min_s)
-    guarded_keys = {f"{c.name}-target": c for c in chasers}
-    s_time: List[float] = []
-    s_min: Dict[str, List[float]] = {k: [] for k in min_s}
-    trace = _Trace(len(chasers), list(min_s)) if options.trace else None
-    outcome, reason, t_end = None, "", scenario.duration
-    steps = int(round(scenario.duration / period))
-
-    for k in range(steps):
+    for k in range(int(round(scenario.duration / period))):
         t = k * period
+        loop.plan(t)
+        if loop.outcome is not None:
+            loop.t_end = t
+            break
+        loop.advance(t)
+        if loop.outcome is not None:
+            break
+        if not any(c.flying for c in loop.chasers):
+            loop.finish("docked", "every chaser captured at its port", t + period)
+            break
+    return loop.result()
+
+
+class _Loop:
+    """The state of one run between control periods."""
+
+    def __init__(self, scenario: Scenario, seed: int, index: int, options: RunOptions) -> None:
+        self.scenario, self.seed, self.index, self.options = scenario, seed, index, options
+        self.geometry = geometry = Geometry(scenario)
+        check_clearance(scenario, geometry)
+        self.keepout = options.keepout and scenario.keepout.enabled
+        streams = run_streams(seed, index, len(scenario.agents))
+        self.chasers = [
+            _Chaser(f"chaser{i}", Plant(scenario, i, streams[i]),
+                    Guidance(scenario, geometry, geometry.ports[agent.port], self.keepout),
+                    Mpc(scenario, geometry, self.keepout), AgentMetrics(scenario))
+            for i, agent in enumerate(scenario.agents)
+        ]
+        pairs = [f"{c.name}-target" for c in self.chasers]
+        if len(self.chasers) == 2:
+            pairs.append(f"{self.chasers[0].name}-{self.chasers[1].name}")
+        self.min_s = {key: math.inf for key in pairs}
+        # The same minimum over the time the pair is under keep-out (chaser-target: not in DOCKING).
+        self.min_s_guarded = dict(self.min_s)
+        self.target_pairs = {f"{c.name}-target": c for c in self.chasers}
+        self.s_time: List[float] = []
+        self.s_min: Dict[str, List[float]] = {key: [] for key in pairs}
+        self.trace = _Trace(len(self.chasers), pairs) if options.trace else None
+        self.outcome: Optional[str] = None
+        self.reason = ""
+        self.t_end = scenario.duration
+        self.first_contact: Optional[str] = None
+
+    def finish(self, outcome: str, reason: str, t: float) -> None:
+        self.outcome, self.reason, self.t_end = outcome, reason, t
+
+    def plan(self, t: float) -> None:
+        """Guidance, MPC step and thruster command of every flying chaser at time t."""
+        sc, geo, chasers = self.scenario, self.geometry, self.chasers
+        period = sc.controller.control_period
         # Predictions from the previous plans, taken before anyone plans again this period (a
         # docked chaser is static); one chaser alone needs none.
         paths = [c.mpc.predicted_positions(period) if c.flying and len(chasers) > 1 else None
@@ -147,97 +176,113 @@ def run(scenario: Scenario, seed: int, index: int, options: RunOptions = RunOpti
         for i, c in enumerate(chasers):
             if not c.flying:
                 continue
-            position, velocity, _ = c.sensor_state(geometry)
             p = c.plant
+            position, velocity, _ = c.sensor_state(geo)
             cmd = c.guidance.update(t, p.r, p.v, p.q, p.omega, position)
             c.mpc.set_speed(cmd.speed)
             result = c.mpc.step(position, velocity, cmd.goal, p.q.copy(),
-                                _obstacles(i, cmd.keepout_target, chasers, paths, geometry))
+                                _obstacles(i, cmd.keepout_target, chasers, paths, geo))
             if result.ok:
-                force_world = mass * result.control
+                force_world = sc.chaser.mass * result.control
                 c.failures_in_row = 0
             else:  # coast: no plan to trust; the controller restarts cold next period
                 force_world = np.zeros(3)
                 c.failures_in_row += 1
-                if c.failures_in_row >= max_failures and outcome is None:
-                    outcome, reason = "solver failure", (
-                        f"{c.name}: {c.failures_in_row} failed steps in a row ({result.status.name})")
-            c.force_body = thruster_force(p.q, force_world, thrust_max)
+                if c.failures_in_row >= sc.controller.max_consecutive_failures and self.outcome is None:
+                    self.finish("solver failure", f"{c.name}: {c.failures_in_row} failed steps in a "
+                                f"row ({result.status.name})", t)
+            c.force_body = thruster_force(p.q, force_world, sc.dynamics.thrust_max)
             c.attitude_goal = cmd.attitude
             c.metrics.command(force_world)
-            if trace is not None:
-                trace.command(i, t, cmd, force_world, result.keepout_rows)
-        if outcome is not None:
-            t_end = t
-            break
+            if self.trace is not None:
+                self.trace.command(i, t, cmd, force_world, result.keepout_rows)
 
-        period_min = {key: math.inf for key in min_s}
+    def advance(self, t: float) -> None:
+        """One control period of the plants, measured after every substep."""
+        sc = self.scenario
+        substeps = sc.dynamics.substeps
+        h = sc.controller.control_period / substeps
+        period_min = {key: math.inf for key in self.min_s}
         for j in range(substeps):
             t_sub = t + (j + 1) * h
             states = []
-            for c in chasers:
+            for c in self.chasers:
                 if c.flying:
                     c.plant.substep(c.force_body, c.attitude_goal)
-                position, velocity, R = c.sensor_state(geometry)
+                position, velocity, R = c.sensor_state(self.geometry)
                 force_world = R @ c.force_body if c.flying else np.zeros(3)
                 if c.flying:
                     c.metrics.substep(velocity, force_world, h)
                 states.append((position, velocity, force_world))
-            # s on the fine grid: each flying chaser against the target, and chaser against chaser.
-            s_now = {}
-            for i, c in enumerate(chasers):
-                if c.flying:
-                    s_now[f"{c.name}-target"] = fine_scale_factor(
-                        geometry.chaser, states[i][0], c.plant.q, geometry.chaser_radius,
-                        geometry.target, geometry.target_position, geometry.target_attitude,
-                        geometry.target_radius)
-            if len(chasers) == 2:
-                a, b = chasers
-                s_now[f"{a.name}-{b.name}"] = fine_scale_factor(
-                    geometry.chaser, states[0][0], a.plant.q, geometry.chaser_radius,
-                    geometry.chaser, states[1][0], b.plant.q, geometry.chaser_radius)
+            s_now = self._scale_factors(states)
             for key, s in s_now.items():
                 period_min[key] = min(period_min[key], s)
-                min_s[key] = min(min_s[key], s)
-                if key not in guarded_keys or guarded_keys[key].guidance.mode in KEEPOUT_MODES:
-                    min_s_guarded[key] = min(min_s_guarded[key], s)
-            if trace is not None:
-                trace.substep(t_sub, chasers, states, s_now)
+                self.min_s[key] = min(self.min_s[key], s)
+                if key not in self.target_pairs or self.target_pairs[key].guidance.mode in KEEPOUT_MODES:
+                    self.min_s_guarded[key] = min(self.min_s_guarded[key], s)
+            if self.trace is not None:
+                self.trace.substep(t_sub, self.chasers, states, s_now)
             contact = [key for key, s in s_now.items() if s < 1.0]
-            if contact:
-                outcome, reason, t_end = "collision", f"{contact[0]}: s = {s_now[contact[0]]:.4f} at t = {t_sub:.3f} s", t_sub
-                break
-            for c in chasers:
-                if c.flying and c.guidance.mode is Mode.DOCKING:
-                    errors = geometry.port_errors(c.guidance.port, c.plant.r, c.plant.v, c.plant.q, c.plant.omega)
-                    if errors["gap"] <= scenario.guidance.capture_gap and c.guidance.capture(t_sub, errors):
-                        c.docked_at, c.capture = t_sub, errors
-        s_time.append(t + period)
-        for key in s_min:
-            s_min[key].append(period_min[key])
-        if outcome is not None:
-            break
-        if all(not c.flying for c in chasers):
-            outcome, reason, t_end = "docked", "every chaser captured at its port", t + period
-            break
-    if outcome is None:
-        modes = ", ".join(f"{c.name} in {c.guidance.mode.value}" for c in chasers if c.flying)
-        outcome, reason = "timeout", f"{scenario.duration:g} s elapsed ({modes})"
+            if contact and self.first_contact is None:
+                self.first_contact = f"{contact[0]}: s = {s_now[contact[0]]:.4f} at t = {t_sub:.3f} s"
+                if self.options.stop_at_contact:
+                    self.finish("collision", self.first_contact, t_sub)
+                    break
+            self._latch(t_sub)
+        self.s_time.append(t + sc.controller.control_period)
+        for key in self.s_min:
+            self.s_min[key].append(period_min[key])
 
-    summary = {
-        "index": index,
-        "seed": seed,
-        "scenario": scenario.name,
-        "keepout": options.keepout and scenario.keepout.enabled,
-        "outcome": outcome,
-        "reason": reason,
-        "t_end": t_end,
-        "min_s": _finite(min_s),
-        "min_s_keepout_phase": _finite(min_s_guarded),
-        "agents": [_agent_summary(c) for c in chasers],
-    }
-    return RunResult(summary, np.array(s_time), {k: np.array(v) for k, v in s_min.items()},
-                     trace.arrays() if trace is not None else None)
+    def _scale_factors(self, states: list) -> Dict[str, float]:
+        """s on the fine grid: each flying chaser against the target, and chaser against chaser."""
+        geo, chasers = self.geometry, self.chasers
+        s_now = {}
+        for i, c in enumerate(chasers):
+            if c.flying:
+                s_now[f"{c.name}-target"] = fine_scale_factor(
+                    geo.chaser, states[i][0], c.plant.q, geo.chaser_radius,
+                    geo.target, geo.target_position, geo.target_attitude, geo.target_radius)
+        if len(chasers) == 2:
+            a, b = chasers
+            s_now[f"{a.name}-{b.name}"] = fine_scale_factor(
+                geo.chaser, states[0][0], a.plant.q, geo.chaser_radius,
+                geo.chaser, states[1][0], b.plant.q, geo.chaser_radius)
+        return s_now
+
+    def _latch(self, t: float) -> None:
+        """The soft-capture latch of every chaser in DOCKING."""
+        for c in self.chasers:
+            if c.flying and c.guidance.mode is Mode.DOCKING:
+                p = c.plant
+                errors = self.geometry.port_errors(c.guidance.port, p.r, p.v, p.q, p.omega)
+                if errors["gap"] <= self.scenario.guidance.capture_gap and c.guidance.capture(t, errors):
+                    c.docked_at, c.capture = t, errors
+                    p.x[3:6] = 0.0  # latched to the stationary target
+                    p.x[10:13] = 0.0
+
+    def result(self) -> RunResult:
+        if self.outcome is None:
+            modes = ", ".join(f"{c.name} in {c.guidance.mode.value}" for c in self.chasers if c.flying)
+            self.reason = f"{self.scenario.duration:g} s elapsed ({modes})"
+            self.outcome = "timeout"
+        if self.first_contact is not None and self.outcome != "collision":  # flown through it
+            self.outcome, self.reason = "collision", (
+                f"{self.first_contact}; flown on through it, then {self.outcome}: {self.reason}")
+        summary = {
+            "index": self.index,
+            "seed": self.seed,
+            "scenario": self.scenario.name,
+            "keepout": self.keepout,
+            "stop_at_contact": self.options.stop_at_contact,
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "t_end": self.t_end,
+            "min_s": _finite(self.min_s),
+            "min_s_keepout_phase": _finite(self.min_s_guarded),
+            "agents": [_agent_summary(c) for c in self.chasers],
+        }
+        return RunResult(summary, np.array(self.s_time), {k: np.array(v) for k, v in self.s_min.items()},
+                         self.trace.arrays() if self.trace is not None else None)
 
 
 def _finite(values: Dict[str, float]) -> Dict[str, Optional[float]]:
