@@ -420,6 +420,7 @@ def test_dask_local_cluster_gives_the_process_pool_results_bit_for_bit():
     (["--scenario", "nowhere.toml"], "--scenario: nowhere.toml: no such scenario file"),
     (["--scenario", "paper", "--agents", "2"], "--agents 2: scenario 'paper' defines 1 chaser"),
     (["--bogus"], "unrecognized arguments"),
+    (["--dask", "nonsense"], "--dask must be 'local' or a scheduler address"),
 ])
 def test_cli_rejects_bad_arguments(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_:

@@ -38,6 +38,22 @@ def _positive_int(name: str, minimum: int = 1):
     return parse
 
 
+def _dask_address(text: str) -> str:
+    """'local' or a scheduler address that dask can parse (host:port, tcp://host:port, ...)."""
+    if text == "local":
+        return text
+    try:
+        from distributed.comm.addressing import parse_address, parse_host_port
+
+        parse_host_port(parse_address(text)[1])
+    except ImportError:
+        raise argparse.ArgumentTypeError("--dask needs dask.distributed: pip install 'dask[distributed]'") from None
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(
+            f"--dask must be 'local' or a scheduler address such as tcp://host:8786 ({exc})") from None
+    return text
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m mpc3_c.docking", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -59,7 +75,7 @@ def parser() -> argparse.ArgumentParser:
                    help="output directory (default out/docking)")
     p.add_argument("--workers", type=_positive_int("--workers"), default=default_workers(), metavar="K",
                    help=f"worker processes (default {default_workers()})")
-    p.add_argument("--dask", metavar="ADDRESS",
+    p.add_argument("--dask", metavar="ADDRESS", type=_dask_address,
                    help="run on a dask.distributed cluster: 'local' starts a LocalCluster of K workers")
     p.add_argument("--no-plots", action="store_true", help="write the JSON only")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -86,24 +102,31 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = p.parse_args(argv)
     scenario = _scenario(args, p)
     options = RunOptions(keepout=not args.no_keepout, stop_at_contact=not args.through_contact)
-    os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
+    runs_dir = os.path.join(args.out, "runs")
+    os.makedirs(runs_dir, exist_ok=True)
+    for name in os.listdir(runs_dir):  # a previous, larger campaign's runs would mislead
+        if name.startswith("run_") and name.endswith(".json"):
+            os.remove(os.path.join(runs_dir, name))
     start = time.perf_counter()
     try:
         with executor(args.workers, args.dask) as (pool, where):
             results = run_campaign(scenario, args.runs, args.seed, options, pool, progress=not args.quiet)
-    except OSError as exc:  # e.g. an unreachable dask scheduler
-        print(f"error: --dask {args.dask}: {exc}", file=sys.stderr)
+    except OSError as exc:
+        if args.dask is None:
+            raise
+        print(f"error: --dask {args.dask}: {exc}", file=sys.stderr)  # e.g. no scheduler there
         return 2
     wall = time.perf_counter() - start
     summaries = [r.summary for r in results]
     for s in summaries:
-        with open(os.path.join(args.out, "runs", f"run_{s['index']:04d}.json"), "w") as f:
+        with open(os.path.join(runs_dir, f"run_{s['index']:04d}.json"), "w") as f:
             json.dump(s, f, indent=1)
     figures = campaign_summary(summaries)
     campaign = {
         "scenario": scenario.to_dict(),
         "seed": args.seed,
         "keepout": options.keepout,
+        "stop_at_contact": options.stop_at_contact,
         "executor": where,
         "wall_time_s": wall,
         "summary": figures,

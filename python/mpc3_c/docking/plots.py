@@ -205,13 +205,15 @@ def s_campaign(results: List[RunResult], scenario: Scenario, path: str) -> str:
         ax.legend(fontsize=8, loc="upper right")
         # Under keep-out: chaser-target before DOCKING (keep-out is off for the final approach).
         guarded = np.array([r.summary["min_s_keepout_phase"][pair] for r in results])
-        hist.hist(guarded, bins=30, color="tab:blue", alpha=0.8)
+        edges = np.linspace(min(0.9, guarded.min()), max(s_thr + 0.1, guarded.max()), 61)
+        hist.hist(guarded, bins=edges, color="tab:blue", alpha=0.8)
         hist.axvline(1.0, color="tab:red", lw=1.2)
         hist.axvline(s_thr, color="k", lw=1, ls="--")
         hist.set(xlabel="minimum s of a run under keep-out", ylabel="runs",
                  title=f"min {guarded.min():.3f}, median {np.median(guarded):.3f}")
         hist.grid(alpha=0.3)
-    fig.suptitle(f"{scenario.name}: scaling factor s (paper Fig. 7); docking runs end at capture")
+    fig.suptitle(f"{scenario.name}: scaling factor s (paper Fig. 7); keep-out is off in the final "
+                 "docking, where s falls to the capture's, and a docking run ends at capture")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
