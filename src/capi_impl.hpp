@@ -72,6 +72,9 @@ bool to_options(const mpc3_options& c, Options<Q, double>& o) {
   o.constraint_points = static_cast<ConstraintPoints>(c.constraint_points);
   o.warm_start = c.warm_start != 0;
   o.max_iterations = c.max_iterations;
+  if (c.applied_control < 0 || c.applied_control > 1) return false;
+  o.control_period = c.control_period;
+  o.applied_control = static_cast<AppliedControl>(c.applied_control);
   return o.valid();
 }
 
@@ -102,7 +105,8 @@ struct MpcBase {
     return MPC3_UNSUPPORTED_SIZE;
   }
   virtual mpc3_status step_keepout(const double*, const double*, const double*, const double*,
-                                   const double*, const double*, double*, mpc3_step_info*) {
+                                   const double*, const double*, const double*, double*,
+                                   mpc3_step_info*) {
     return MPC3_UNSUPPORTED_SIZE;
   }
   virtual mpc3_status keepout_row(int, int*, int*, double*, double*) const {
@@ -161,8 +165,8 @@ struct ControllerImpl final : MpcBase {
     return MPC3_OPTIMAL;
   }
   mpc3_status step_keepout(const double* x, const double* v, const double* xt, const double* vt,
-                           const double* attitude, const double* poses, double* u,
-                           mpc3_step_info* info) override {
+                           const double* attitude, const double* poses, const double* paths,
+                           double* u, mpc3_step_info* info) override {
     if (info) *info = mpc3_step_info{0, 0, 0};
     if (!c.keepout().enabled) return step(x, v, xt, vt, u, info ? &info->iterations : nullptr);
     if constexpr (K > 0) {
@@ -180,6 +184,7 @@ struct ControllerImpl final : MpcBase {
       scene.obstacles = obstacles;
       scene.obstacle_poses = obstacle_poses;
       scene.count = num_obstacles;
+      scene.obstacle_paths = paths;
       scene.chaser_radius = chaser_radius;
       scene.obstacle_radii = obstacle_radii;
       const Eigen::Matrix<double, Q, 1> target_v =

@@ -45,8 +45,12 @@ enum {
   MPC3_QUADRATURE_FEJER = 1, /* the paper's node quadrature (Fejer's first rule) */
   MPC3_UNITS_PHYSICAL = 0,   /* weights and softness in physical units (default) */
   MPC3_UNITS_TAU = 1,        /* the paper's tau-domain weights and softness */
-  MPC3_POINTS_NODES_AND_START = 0, /* control limits at the nodes and at tau = -1 (default) */
-  MPC3_POINTS_NODES = 1            /* the paper's node-only constraint points */
+  MPC3_POINTS_NODES_AND_START = 0, /* limits also on the applied control and the velocity at
+                                      t0 + control_period (default) */
+  MPC3_POINTS_NODES = 1,           /* the paper's node-only constraint points */
+  MPC3_APPLIED_START = 0,          /* the control returned is u(t0), the paper's */
+  MPC3_APPLIED_SAMPLE_MEAN = 1     /* the plan's mean over [t0, t0 + control_period] (default;
+                                      u(t0) when control_period = 0) */
 };
 
 /* Options shared by the Chebyshev controller and the discrete baseline. A NULL array takes its
@@ -66,12 +70,15 @@ typedef struct mpc3_options {
   int constraint_points;          /* MPC3_POINTS_*, controller only */
   int warm_start;                 /* nonzero (default): start from the previous working set */
   int max_iterations;             /* > 0, active-set changes per solve, default 1000 */
+  double control_period;          /* Ts [s] the control is held for, 0 <= Ts <= horizon; default 0
+                                     (unknown: u(t0) is applied), controller only */
+  int applied_control;            /* MPC3_APPLIED_*, controller only */
 } mpc3_options;
 
 /* Fills the defaults above; horizon = 1. Option arrays are copied by create/configure: they need
  * not outlive the call. */
 MPC3_API void mpc3_options_default(mpc3_options *options);
-/* The paper's literal formulation: Fejer quadrature, tau units, node-only points. */
+/* The paper's literal formulation: Fejer quadrature, tau units, node-only points, u(t0). */
 MPC3_API void mpc3_options_paper(mpc3_options *options);
 
 /* A short English name of a status, never NULL. */
@@ -101,8 +108,9 @@ MPC3_API mpc3_status mpc3_controller_configure(mpc3_controller *controller,
 /* Forgets the warm start. */
 MPC3_API void mpc3_controller_reset(mpc3_controller *controller);
 /* One control step: state and target per axis (q each; target_velocity may be NULL for zero).
- * control_out (q) receives the applied control u(t0) in physical units (zero on a solver
- * failure); iterations_out may be NULL. */
+ * control_out (q) receives the control to hold until the next step in physical units: u(t0), or
+ * the plan's mean over the control period (mpc3_options.applied_control); zero on a solver
+ * failure. iterations_out may be NULL. */
 MPC3_API mpc3_status mpc3_controller_step(mpc3_controller *controller, const double *position,
                                           const double *velocity, const double *target_position,
                                           const double *target_velocity, double *control_out,
@@ -294,7 +302,12 @@ MPC3_API mpc3_status mpc3_controller_set_keepout(mpc3_controller *controller,
                                                  int num_obstacles);
 /* mpc3_controller_step with keep-out: chaser_attitude is the chaser's unit quaternion w, x, y, z
  * held over the horizon (NULL: identity); obstacle_poses has 7 doubles per obstacle set
- * (position, unit quaternion; may be NULL when there are none). With disabled options it is
+ * (position now, unit quaternion; may be NULL when there are none). obstacle_paths (NULL: every
+ * obstacle stays at its pose) holds moving obstacles' predicted positions at the plan's n+1
+ * nodes, 3 (n+1) doubles per obstacle (node k at t0 + horizon/2 (tau_k + 1), the nodes of
+ * mpc3_operators; a static obstacle repeats its position); each node's row is then linearised
+ * against the obstacle where it will be, and an obstacle is considered while the chaser is within
+ * activation_radius of its pose or of a path point. With disabled options it is
  * mpc3_controller_step. info_out may be NULL. */
 MPC3_API mpc3_status mpc3_controller_step_keepout(mpc3_controller *controller,
                                                   const double *position, const double *velocity,
@@ -302,6 +315,7 @@ MPC3_API mpc3_status mpc3_controller_step_keepout(mpc3_controller *controller,
                                                   const double *target_velocity,
                                                   const double *chaser_attitude,
                                                   const double *obstacle_poses,
+                                                  const double *obstacle_paths,
                                                   double *control_out, mpc3_step_info *info_out);
 /* Keep-out row i < keepout_rows of the last step: its obstacle, node (0..n), s at that node
  * before the re-solve, and gradient g (3). Any output may be NULL. */

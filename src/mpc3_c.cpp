@@ -161,6 +161,8 @@ void mpc3_options_default(mpc3_options* o) {
   o->constraint_points = MPC3_POINTS_NODES_AND_START;
   o->warm_start = 1;
   o->max_iterations = 1000;
+  o->control_period = 0;
+  o->applied_control = MPC3_APPLIED_SAMPLE_MEAN;
 }
 
 void mpc3_options_paper(mpc3_options* o) {
@@ -169,6 +171,7 @@ void mpc3_options_paper(mpc3_options* o) {
   o->quadrature = MPC3_QUADRATURE_FEJER;
   o->units = MPC3_UNITS_TAU;
   o->constraint_points = MPC3_POINTS_NODES;
+  o->applied_control = MPC3_APPLIED_START;
 }
 
 const char* mpc3_status_name(int s) {
@@ -270,13 +273,13 @@ mpc3_status mpc3_controller_set_keepout(mpc3_controller* c, const mpc3_keepout_o
 }
 mpc3_status mpc3_controller_step_keepout(mpc3_controller* c, const double* x, const double* v,
                                          const double* xt, const double* vt,
-                                         const double* attitude, const double* poses, double* u,
-                                         mpc3_step_info* info) {
+                                         const double* attitude, const double* poses,
+                                         const double* paths, double* u, mpc3_step_info* info) {
   if (!c || !x || !v || !xt || !u) return MPC3_NULL_ARGUMENT;
   if (!poses && c->impl->keepout_obstacles() > 0) return MPC3_NULL_ARGUMENT;
   const int q = c->impl->q();
   for (int a = 0; a < q; ++a) u[a] = 0;
-  return c->impl->step_keepout(x, v, xt, vt, attitude, poses, u, info);
+  return c->impl->step_keepout(x, v, xt, vt, attitude, poses, paths, u, info);
 }
 mpc3_status mpc3_controller_keepout_row(const mpc3_controller* c, int i, int* obstacle, int* node,
                                         double* s, double* gradient) {

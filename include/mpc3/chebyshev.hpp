@@ -91,6 +91,13 @@ struct ChebyshevOperators {
   SeriesForm exact_form;  // (c, d) -> int_{-1}^{1} c(tau) d(tau) dtau on Chebyshev coefficients
   SeriesForm fejer_form;  // the same integral by Fejer's rule at the nodes
 
+  // beta(tau) for any tau (the rows at t0 + Ts): x'(tau) - x'(-1) = beta(tau) alpha.
+  Row beta_at(double tau) const {
+    Eigen::Matrix<double, 1, kSeries> b;
+    cheb::basis(tau, b);
+    return (b * velocity_series.template cast<double>()).template cast<Scalar>();
+  }
+
   ChebyshevOperators() {
     using D = Eigen::Matrix<double, kSeries, kCoeffs>;
     D ctrl = D::Zero(), vel = D::Zero(), pos = D::Zero();

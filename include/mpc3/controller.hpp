@@ -26,6 +26,8 @@ namespace mpc3 {
 template <typename Scalar, int Q>
 struct StepResult {
   Status status = Status::kInvalidData;
+  // The control to hold until the next step (physical): u(t0), or the plan's mean over the
+  // control period (Options::applied_control). Zero on a failure.
   Eigen::Matrix<Scalar, Q, 1> control = Eigen::Matrix<Scalar, Q, 1>::Zero();
   int iterations = 0;       // active-set changes, all solves of the step together
   int keepout_rows = 0;     // keep-out rows in the final solve
@@ -61,6 +63,11 @@ class Controller {
     const typename Transcription::Ops ops;  // positions at the nodes: the keep-out rows' basis
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
     if constexpr (K > 0) nodes_ = ops.nodes.template cast<Scalar>();
+    const double h = double(o.horizon) / 2, ts = double(o.control_period);
+    const Eigen::Matrix<double, 1, kCoeffs> applied =
+        o.sample_mean() ? (ops.beta_at(2 * ts / double(o.horizon) - 1) / (h * ts)).eval()
+                        : (ops.T_start / (h * h)).eval();
+    applied_ = applied.template cast<Scalar>();
     qp_.solver().set_max_iterations(o.max_iterations);
     qp_.solver().reset();
     options_ = o;
@@ -92,7 +99,7 @@ class Controller {
     static_assert(K > 0, "keep-out needs Controller<N, Q, Scalar, K> with K > 0 rows");
     if (!keepout_.enabled) return step(position, velocity, target_position, target_velocity);
     Result r;
-    if (!scene.valid()) return r;
+    if (!scene.valid(kCoeffs)) return r;
     Plan<N, Q, Scalar> p = plan_;  // the plan being made: its node positions are evaluated
     p.x0 = position, p.v0 = velocity;
     Eigen::Matrix<Scalar, 3, Q> z;
@@ -111,7 +118,7 @@ class Controller {
         const auto& c = wanted.items[i];
         // g . (gamma_k alpha + h v0 (tau_k + 1) + x0 - r_o) >= s_thr, alpha terms on the left
         const Vec3 offset = p.half_horizon * (nodes_(c.node) + 1) * velocity.template head<3>() +
-                            position.template head<3>() - scene.obstacle_poses[c.obstacle].position;
+                            position.template head<3>() - obstacle_at(scene, c.obstacle, c.node);
         const Scalar lo = keepout_.threshold - (c.g[0] * offset(0) + c.g[1] * offset(1) + c.g[2] * offset(2));
         added[qp_.num_coupled()] = c;
         if (!qp_.add_coupled(c.node, c.g, lo, keepout_.softness)) ++r.keepout_dropped;
@@ -186,8 +193,7 @@ class Controller {
     plan_.v0 = velocity;
     plan_.valid = true;
     z_ = z;
-    const Scalar h2 = plan_.half_horizon * plan_.half_horizon;
-    for (int a = 0; a < Q; ++a) r.control(a) = start_.dot(plan_.alpha.col(a)) / h2;
+    for (int a = 0; a < Q; ++a) r.control(a) = applied_.dot(plan_.alpha.col(a));
   }
 
   // Offers every node of plan p with s < s_thr against an obstacle within the activation radius,
@@ -203,7 +209,10 @@ class Controller {
     bool evaluated = false;
     for (int o = 0; o < scene.count; ++o) {
       const Pose<Scalar>& obstacle = scene.obstacle_poses[o];
-      if (!((now - obstacle.position).norm() <= keepout_.activation_radius)) continue;
+      bool near = (now - obstacle.position).norm() <= keepout_.activation_radius;
+      for (int k = 0; k < kCoeffs && scene.obstacle_paths && !near; ++k)
+        near = (now - obstacle_at(scene, o, k)).norm() <= keepout_.activation_radius;
+      if (!near) continue;
       if (!evaluated) {
         for (int k = 0; k < kCoeffs; ++k)
           at[k] = p.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
@@ -213,12 +222,13 @@ class Controller {
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
+        const Pose<Scalar> there(obstacle_at(scene, o, k), obstacle.rotation);
         if (scene.obstacle_radii &&
-            (at[k] - obstacle.position).norm() >=
+            (at[k] - there.position).norm() >=
                 keepout_.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
         const auto sf = scale_factor(*scene.chaser, Pose<Scalar>(at[k], scene.chaser_attitude),
-                                     scene.obstacles[o], obstacle, keepout_.lp_iterations);
+                                     scene.obstacles[o], there, keepout_.lp_iterations);
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
         if (!(sf.s < keepout_.threshold)) continue;
         KeepOutCandidate<Scalar> c;
@@ -229,7 +239,7 @@ class Controller {
           // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
           const Vec3 prev = plan_.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
           const auto sp = scale_factor(*scene.chaser, Pose<Scalar>(prev, scene.chaser_attitude),
-                                       scene.obstacles[o], obstacle, keepout_.lp_iterations);
+                                       scene.obstacles[o], there, keepout_.lp_iterations);
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }
@@ -240,17 +250,19 @@ class Controller {
     return Status::kOptimal;
   }
 
+  // Where obstacle o is at node k: on its path if the scene has paths, else at its pose.
+  template <int Fc, int Fo>
+  static Vec3 obstacle_at(const KeepOutScene<Fc, Fo, Scalar>& scene, int o, int k) {
+    if (!scene.obstacle_paths) return scene.obstacle_poses[o].position;
+    return Eigen::Map<const Vec3>(scene.obstacle_paths + 3 * (o * kCoeffs + k));
+  }
+
   // The transcribed axes and the shared row matrix for options o (configure, plan_cost, assemble).
   static typename Transcription::RowMatrix transcribe(const Opts& o,
                                                       typename Transcription::Axis (&axes)[Q]) {
     const typename Transcription::Ops ops;
     for (int a = 0; a < Q; ++a) axes[a] = Transcription::axis(ops, o, a);
-    return Transcription::rows(ops, double(o.horizon) / 2, o.units);
-  }
-  static Eigen::Matrix<Scalar, 1, kCoeffs> start_row() {
-    Eigen::Matrix<Scalar, 1, kCoeffs> t;
-    for (int j = 0; j < kCoeffs; ++j) t(j) = (j % 2 == 0) ? Scalar(1) : Scalar(-1);
-    return t;
+    return Transcription::rows(ops, o);
   }
 
   Qp qp_;
@@ -261,7 +273,8 @@ class Controller {
   Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), 1> nodes_;
   KeepOutOptions<Scalar> keepout_;
   KeepOutCandidate<Scalar> keepout_rows_[K > 0 ? K : 1];
-  const Eigen::Matrix<Scalar, 1, kCoeffs> start_ = start_row();  // T(-1)
+  // The applied control from alpha, physical: T(-1) / h^2, or beta(tau_s) / (h Ts) (sample mean).
+  Eigen::Matrix<Scalar, 1, kCoeffs> applied_;
 };
 
 }  // namespace mpc3

@@ -9,10 +9,14 @@
 //   H = 2h (Wu_tau P_u'K P_u + Wx P_x'K P_x + Wv_tau P_v'K P_v),
 //   F = 2h (Wx P_x'K C_z + Wv_tau P_v'K D_z),   constant = h z'(Wx C_z'K C_z + Wv_tau D_z'K D_z) z.
 //
-// Rows of each axis (RB = 2N + 3): control at the N+1 nodes, control at tau = -1 (bounds +-inf
-// unless ConstraintPoints::kNodesAndStart), velocity at the N+1 nodes. (The velocity at tau = -1
-// is the measured v0, not a decision, so it gets no row.) Physical units: the rows read u and v;
-// tau units: h^2 u and h v, as in the paper.
+// Rows of each axis (RB = 2N + 4): control at the N+1 nodes, the applied control, velocity at
+// the N+1 nodes, velocity at t0 + Ts. The applied control is u(t0) = T(-1) alpha / h^2, or with
+// AppliedControl::kSampleMean and a control period Ts > 0 the mean over the period,
+// (v(t0 + Ts) - v0) / Ts = beta(tau_s) alpha / (h Ts) with tau_s = 2 Ts / dt - 1. The last two
+// kinds of rows have bounds +-inf unless ConstraintPoints::kNodesAndStart, and the velocity row at
+// t0 + Ts also without a period. (The velocity at tau = -1 is the measured v0, not a decision, so
+// it gets no row.) Physical units: the rows read u and v; tau units: h^2 u and h v, as in the
+// paper.
 #pragma once
 
 #include "block_qp.hpp"
@@ -24,20 +28,27 @@ namespace mpc3 {
 template <int N>
 struct IccTranscription {
   static constexpr int kCoeffs = N + 1;
-  static constexpr int kRowsPerAxis = 2 * N + 3;
-  static constexpr int kStartRow = N + 1;      // control at tau = -1
-  static constexpr int kVelocityRow0 = N + 2;  // first velocity row
+  static constexpr int kRowsPerAxis = 2 * N + 4;
+  static constexpr int kAppliedRow = N + 1;         // the applied control (u(t0) or sample mean)
+  static constexpr int kVelocityRow0 = N + 2;       // first velocity row (at the nodes)
+  static constexpr int kSampleVelocityRow = 2 * N + 3;  // velocity at t0 + Ts
   using Ops = ChebyshevOperators<N, double>;
   using Axis = AxisProblem<kCoeffs, kRowsPerAxis>;
   using RowMatrix = Eigen::Matrix<double, kRowsPerAxis, kCoeffs, Eigen::RowMajor>;
 
-  static RowMatrix rows(const Ops& ops, double h, Units units) {
-    const double su = units == Units::kPhysical ? 1 / (h * h) : 1;
-    const double sv = units == Units::kPhysical ? 1 / h : 1;
+  template <int Q, typename S>
+  static RowMatrix rows(const Ops& ops, const Options<Q, S>& o) {
+    const double h = double(o.horizon) / 2, ts = double(o.control_period);
+    const double su = o.units == Units::kPhysical ? 1 / (h * h) : 1;
+    const double sv = o.units == Units::kPhysical ? 1 / h : 1;
+    // Without a period the sample rows sit at t0 (beta(-1) = 0: a zero row, never active).
+    const typename Ops::Row beta_s = ops.beta_at(2 * ts / double(o.horizon) - 1);
     RowMatrix c;
     c.template topRows<kCoeffs>() = su * ops.T;
-    c.row(kStartRow) = su * ops.T_start;
-    c.template bottomRows<kCoeffs>() = sv * ops.beta;
+    // h^2 u_mean = h^2 beta(tau_s) alpha / (h Ts): the same scale as the rows above.
+    c.row(kAppliedRow) = o.sample_mean() ? (su * h / ts) * beta_s : su * ops.T_start;
+    c.template block<kCoeffs, kCoeffs>(kVelocityRow0, 0) = sv * ops.beta;
+    c.row(kSampleVelocityRow) = sv * beta_s;
     return c;
   }
 
@@ -78,7 +89,10 @@ struct IccTranscription {
       p.v0_shift(r) = vel ? -sv : 0;  // velocity rows bound beta alpha by v_max - v0
       p.softness(r) = vel ? double(o.v_softness(a)) : double(o.u_softness(a));
     }
-    if (o.constraint_points == ConstraintPoints::kNodes) p.lo(kStartRow) = -inf, p.hi(kStartRow) = inf;
+    const bool nodes_only = o.constraint_points == ConstraintPoints::kNodes;
+    if (nodes_only) p.lo(kAppliedRow) = -inf, p.hi(kAppliedRow) = inf;
+    if (nodes_only || !(o.control_period > 0))
+      p.lo(kSampleVelocityRow) = -inf, p.hi(kSampleVelocityRow) = inf;
     return p;
   }
 };

@@ -57,6 +57,15 @@ struct KeepOutOptions {
 
 // The geometry of one step: the chaser's polytope and attitude (world from body, held over the
 // horizon; its position comes from the plan) and `count` obstacles with their poses.
+//
+// Moving obstacles (another vehicle): obstacle_paths, if set, holds each obstacle's predicted
+// position at the plan's N+1 nodes, count x (N+1) x 3 scalars (obstacle-major, then node k at
+// t0 + h (tau_k + 1), then x, y, z), e.g. from that vehicle's own plan. Node k's row is then
+// linearised against the obstacle where it will be at that node's time, and it is exact and
+// conservative there as for a fixed obstacle (the attitude stays that of the pose). The pose's
+// position is where the obstacle is now; an obstacle is considered while the chaser is within
+// activation_radius of it now or of any of its node positions. Null: every obstacle stays at its
+// pose over the horizon.
 template <int Fc, int Fo, typename Scalar = double>
 struct KeepOutScene {
   const Polytope<Fc, Scalar>* chaser = nullptr;
@@ -64,15 +73,20 @@ struct KeepOutScene {
   const Polytope<Fo, Scalar>* obstacles = nullptr;
   const Pose<Scalar>* obstacle_poses = nullptr;
   int count = 0;
+  const Scalar* obstacle_paths = nullptr;  // count x (N+1) x 3, or null (see above)
   // Optional (both or neither): Polytope::circumradius() of the chaser and of each obstacle. Then
   // a node farther than s_thr (r_c + r_o) from an obstacle is known to have s >= s_thr and
   // needs no LP (s >= |d| / (r_c + r_o): the scaled bodies lie in balls of s r_c and s r_o).
   Scalar chaser_radius = 0;
   const Scalar* obstacle_radii = nullptr;
 
-  bool valid() const {
+  // `nodes` = N+1 of the controller (the length of each obstacle path).
+  bool valid(int nodes) const {
     if (!chaser || !chaser->valid() || count < 0 || (count > 0 && (!obstacles || !obstacle_poses)))
       return false;
+    if (obstacle_paths)
+      for (int i = 0; i < 3 * nodes * count; ++i)
+        if (!std::isfinite(obstacle_paths[i])) return false;
     if (obstacle_radii) {
       if (!(std::isfinite(chaser_radius) && chaser_radius > 0)) return false;
       for (int i = 0; i < count; ++i)

@@ -16,8 +16,15 @@ enum class Units : int {
   kTau = 1,       // the paper's tau-domain values u_tau = h^2 u, x' = h v (same only for dt = 2)
 };
 enum class ConstraintPoints : int {
-  kNodesAndStart = 0,  // control limits also at tau = -1, the control that is applied
+  kNodesAndStart = 0,  // limits also on the applied control and (control_period > 0) on the
+                       // velocity at t0 + Ts
   kNodes = 1,          // the paper's Chebyshev-Gauss nodes only
+};
+// The control a step returns, to be held by a zero-order hold for the control period Ts.
+enum class AppliedControl : int {
+  kStart = 0,       // the plan's u(t0) (the paper's): overshoots when the plan turns within Ts
+  kSampleMean = 1,  // the plan's mean over [t0, t0 + Ts], (v(t0 + Ts) - v0) / Ts: what a hold
+                    // of Ts can deliver (needs control_period > 0; with 0 it is u(t0))
 };
 
 template <int Q, typename Scalar = double>
@@ -37,8 +44,15 @@ struct Options {
   Quadrature quadrature = Quadrature::kExact;
   Units units = Units::kPhysical;
   ConstraintPoints constraint_points = ConstraintPoints::kNodesAndStart;
+  Scalar control_period = 0;                // Ts [s], 0 <= Ts <= horizon; 0: unknown (u(t0))
+  AppliedControl applied_control = AppliedControl::kSampleMean;
   bool warm_start = true;
   int max_iterations = 1000;
+
+  // True if a step returns the sample mean (and gets rows at t0 + Ts).
+  bool sample_mean() const {
+    return applied_control == AppliedControl::kSampleMean && control_period > 0;
+  }
 
   // The paper's literal formulation (to reproduce it; the defaults are better, see README).
   static Options paper() {
@@ -46,6 +60,7 @@ struct Options {
     o.quadrature = Quadrature::kFejer;
     o.units = Units::kTau;
     o.constraint_points = ConstraintPoints::kNodes;
+    o.applied_control = AppliedControl::kStart;
     return o;
   }
 
@@ -54,6 +69,8 @@ struct Options {
   bool valid() const {
     if (!(std::isfinite(horizon) && horizon > 0)) return false;
     if (!(std::isfinite(slack_weight) && slack_weight > 0) || max_iterations <= 0) return false;
+    if (!(std::isfinite(control_period) && control_period >= 0 && control_period <= horizon))
+      return false;
     for (int a = 0; a < Q; ++a) {
       const Scalar w[5] = {control_weight(a), position_weight(a), velocity_weight(a),
                            u_softness(a), v_softness(a)};
@@ -62,8 +79,8 @@ struct Options {
       if (!limit_ok(u_min(a), u_max(a)) || !limit_ok(v_min(a), v_max(a))) return false;
     }
     const int qd = static_cast<int>(quadrature), un = static_cast<int>(units),
-              cp = static_cast<int>(constraint_points);
-    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1;
+              cp = static_cast<int>(constraint_points), ac = static_cast<int>(applied_control);
+    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1 && ac >= 0 && ac <= 1;
   }
 
   static bool limit_ok(Scalar lo, Scalar hi) {

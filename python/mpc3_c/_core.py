@@ -24,7 +24,7 @@ class StepResult(NamedTuple):
     ``alpha`` is all NaN and ``slack`` NaN; the controller stays usable and starts cold next time."""
 
     status: Status
-    control: np.ndarray  # (q,) applied control u(t0), physical units
+    control: np.ndarray  # (q,) control to hold until the next step (Options.applied_control)
     iterations: int
     alpha: np.ndarray  # (q, n+1) tau-domain x'' Chebyshev coefficients
     slack: float
@@ -358,16 +358,21 @@ class Controller(_Mpc):
         *,
         obstacle_poses: Any = None,
         chaser_attitude: Any = None,
+        obstacle_paths: Any = None,
     ) -> StepResult:
         """One control step from the current state (q entries each) towards the target
         (target_velocity defaults to zero).
 
-        With keep-out set (:meth:`set_keepout`), ``obstacle_poses`` gives each obstacle's pose as
-        ``(position, quaternion w-first)`` and ``chaser_attitude`` the chaser's unit quaternion
-        held over the horizon (default identity)."""
-        if obstacle_poses is None and chaser_attitude is None:
+        With keep-out set (:meth:`set_keepout`), ``obstacle_poses`` gives each obstacle's pose now
+        as ``(position, quaternion w-first)`` and ``chaser_attitude`` the chaser's unit quaternion
+        held over the horizon (default identity). ``obstacle_paths`` (moving obstacles) has one
+        entry per obstacle: None (it stays at its pose) or its predicted positions at the plan's
+        nodes, shape (n+1, 3), row k at :attr:`node_times` [k] after this step (e.g. another
+        vehicle's plan)."""
+        if obstacle_poses is None and chaser_attitude is None and obstacle_paths is None:
             return StepResult(*self._step(position, velocity, target_position, target_velocity))
         poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
+        paths = self._keepout_paths(obstacle_paths, poses)
         ffi, lib = _ffi.load()
         info = ffi.new("mpc3_step_info *")
 
@@ -375,7 +380,8 @@ class Controller(_Mpc):
             code = lib.mpc3_controller_step_keepout(
                 handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv),
                 ffi.NULL if attitude is None else _dbl(ffi, attitude),
-                ffi.NULL if poses is None else _dbl(ffi, poses), _out(ffi, control), info,
+                ffi.NULL if poses is None else _dbl(ffi, poses),
+                ffi.NULL if paths is None else _dbl(ffi, paths), _out(ffi, control), info,
             )
             return code, info.iterations
 
@@ -469,6 +475,40 @@ class Controller(_Mpc):
             )
         attitude = None if chaser_attitude is None else unit_quaternion(chaser_attitude, "chaser_attitude")
         return poses, attitude
+
+    def _keepout_paths(self, obstacle_paths: Any, poses: Optional[np.ndarray]) -> Optional[np.ndarray]:
+        """(obstacles, n+1, 3) float64 for C, static obstacles repeating their position; None
+        when no obstacle moves."""
+        if obstacle_paths is None:
+            return None
+        count = self._keepout_obstacles
+        entries = list(obstacle_paths)
+        if len(entries) != count:
+            raise ValueError(
+                f"obstacle_paths must have one entry per obstacle given to set_keepout ({count}), "
+                f"got {len(entries)}"
+            )
+        if all(e is None for e in entries):
+            return None
+        nodes = self._size + 1
+        out = np.empty((count, nodes, 3))
+        for i, entry in enumerate(entries):
+            if entry is None:
+                out[i] = poses[7 * i : 7 * i + 3]
+            else:
+                out[i] = as_float_array(
+                    entry, f"obstacle_paths[{i}]", (nodes, 3),
+                    shape_text=f"shape ({nodes}, 3), the position at each of the n+1 nodes",
+                )
+        return out
+
+    @property
+    def node_times(self) -> np.ndarray:
+        """The times after a step, in [0, horizon], of the plan's n+1 Chebyshev nodes (tau_k
+        descending, so the times are too): where keep-out rows act and where ``obstacle_paths``
+        rows are given."""
+        tau = np.cos((np.arange(self._size + 1) + 0.5) * np.pi / (self._size + 1))
+        return 0.5 * float(self._options.horizon) * (tau + 1.0)
 
     def _require_plan(self, what: str) -> None:
         if not self._has_plan:

@@ -75,6 +75,7 @@ def _name(status: Status) -> str:
 QUADRATURES = ("exact", "fejer")
 UNITS = ("physical", "tau")
 CONSTRAINT_POINTS = ("nodes_and_start", "nodes")
+APPLIED_CONTROLS = ("sample_mean", "start")
 
 _PER_AXIS = (
     "control_weight",
@@ -116,6 +117,8 @@ class Options:
     constraint_points: str = "nodes_and_start"
     warm_start: bool = True
     max_iterations: int = 1000
+    control_period: float = 0.0
+    applied_control: str = "sample_mean"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -172,6 +175,12 @@ class Options:
         )
         values["warm_start"] = bool(raw.warm_start)
         values["max_iterations"] = int(raw.max_iterations)
+        values["control_period"] = float(raw.control_period)
+        values["applied_control"] = _enum_name(
+            raw.applied_control,
+            {lib.MPC3_APPLIED_SAMPLE_MEAN: "sample_mean", lib.MPC3_APPLIED_START: "start"},
+            "applied_control",
+        )
         return cls(**values)
 
     def replace(self, **changes: Any) -> "Options":
@@ -251,7 +260,14 @@ def normalized(options: Options, q: Optional[int]) -> _Normalized:
         "constraint_points": choice(o.constraint_points, "constraint_points", CONSTRAINT_POINTS),
         "warm_start": as_bool(o.warm_start, "warm_start"),
         "max_iterations": as_int(o.max_iterations, "max_iterations", minimum=1),
+        "control_period": as_scalar(o.control_period, "control_period", minimum=0.0),
+        "applied_control": choice(o.applied_control, "applied_control", APPLIED_CONTROLS),
     }
+    if scalars["control_period"] > scalars["horizon"]:
+        raise ValueError(
+            f"control_period must be <= horizon ({scalars['horizon']:g}), "
+            f"got {scalars['control_period']:g}"
+        )
     arrays: Dict[str, np.ndarray] = {}
     for name in ("control_weight", "position_weight", "velocity_weight", "u_softness", "v_softness"):
         arrays[name] = per_axis(getattr(o, name), name, q, minimum=0.0)
@@ -306,6 +322,11 @@ class COptions:
         }[s["constraint_points"]]
         raw.warm_start = 1 if s["warm_start"] else 0
         raw.max_iterations = s["max_iterations"]
+        raw.control_period = s["control_period"]
+        raw.applied_control = {
+            "sample_mean": lib.MPC3_APPLIED_SAMPLE_MEAN,
+            "start": lib.MPC3_APPLIED_START,
+        }[s["applied_control"]]
         for name, array in values.arrays.items():
             assert array.dtype == np.float64 and array.flags.c_contiguous and array.shape == (q,)
             pointer = ffi.from_buffer("double[]", array)

@@ -1,7 +1,8 @@
 """``python -m mpc3_c.demo``: the paper's Fig. 3 comparison and a 3-axis point-to-point manoeuvre.
 
 1. A 1-DoF double integrator from x0 = 1 m to 0 with T_s = 0.5 s and p = 5 samples (horizon
-   dt = 2.5 s): MPC^3 (n = 3) and the conventional discrete MPC side by side, same weights.
+   dt = 2.5 s): MPC^3 (n = 3) and the conventional discrete MPC side by side, same weights; MPC^3
+   holds the plan's mean over T_s (control_period), and the paper's u(t0) is shown beside it.
 2. Three axes to the origin with the paper's TPODS limits: |v| <= 0.02 m/s (softness 0.1) and
    |F| <= 10 mN per axis (softness 0.01), for a 1 kg chaser (u = F/m).
 3. Keep-out: the same limits, a 20 cm cube on the straight path to the goal, a 5 cm chaser cube,
@@ -55,10 +56,14 @@ def loop_cost(rec, wu=1.0, wx=1.0) -> float:
 
 def fig3(out: str, plt) -> Dict[str, float]:
     dt, p, n = 5 * TS, 5, 3
-    mpc3 = Controller(n, 1, horizon=dt)
+    # The control is held for TS: the sample mean of the plan over TS is what the hold delivers
+    # (the paper applies u(t0); both are run, the discrete MPC's first sample is its mean too).
+    mpc3 = Controller(n, 1, horizon=dt, control_period=TS)
+    paper_u0 = Controller(n, 1, horizon=dt, control_period=TS, applied_control="start")
     disc = DiscreteMpc(p, 1, horizon=dt)
     steps = 40
     a = closed_loop(mpc3, [1.0], [0.0], [0.0], steps)
+    a0 = closed_loop(paper_u0, [1.0], [0.0], [0.0], steps)
     b = closed_loop(disc, [1.0], [0.0], [0.0], steps)
 
     # the first open-loop plans, from the initial state
@@ -84,12 +89,15 @@ def fig3(out: str, plt) -> Dict[str, float]:
     ax[2, 0].plot(tt, plan_u[:, 0])
     ax[2, 0].step(td[:-1], du, "--", where="post")
     ax[0, 1].set_title("closed loop, T$_s$ = 0.5 s")
-    ax[0, 1].plot(a["t"], a["x"][:, 0], label="MPC$^3$")
+    ax[0, 1].plot(a["t"], a["x"][:, 0], label="MPC$^3$, mean over T$_s$")
     ax[0, 1].plot(b["t"], b["x"][:, 0], "--", label="discrete MPC")
+    ax[0, 1].plot(a0["t"], a0["x"][:, 0], ":", label="MPC$^3$, u(t$_0$) (paper)")
     ax[1, 1].plot(a["t"], a["v"][:, 0])
     ax[1, 1].plot(b["t"], b["v"][:, 0], "--")
+    ax[1, 1].plot(a0["t"], a0["v"][:, 0], ":")
     ax[2, 1].step(a["t"], a["u"][:, 0], where="post")
     ax[2, 1].step(b["t"], b["u"][:, 0], "--", where="post")
+    ax[2, 1].step(a0["t"], a0["u"][:, 0], ":", where="post")
     for col in (0, 1):
         ax[0, col].set_ylabel("x [m]")
         ax[1, col].set_ylabel("v [m/s]")
@@ -106,8 +114,10 @@ def fig3(out: str, plt) -> Dict[str, float]:
     return {
         "path": path,
         "cost_mpc3": loop_cost(a),
+        "cost_mpc3_u0": loop_cost(a0),
         "cost_discrete": loop_cost(b),
         "u0_mpc3": float(first.control[0]),
+        "u0_mpc3_start": float(a0["u"][0, 0]),
         "u0_discrete": float(disc_first.control[0]),
         "x_end_mpc3": float(a["x"][-1, 0]),
         "x_end_discrete": float(b["x"][-1, 0]),
@@ -120,7 +130,7 @@ def point_to_point(out: str, plt) -> Dict[str, float]:
     mass = 1.0  # kg: u = F / m
     f_max, v_max = 0.010, 0.02
     ctl = Controller(
-        3, 3, horizon=10.0,
+        3, 3, horizon=10.0, control_period=TS,
         u_min=-f_max / mass, u_max=f_max / mass, u_softness=0.01,
         v_min=-v_max, v_max=v_max, v_softness=0.1,
     )
@@ -162,7 +172,7 @@ def point_to_point(out: str, plt) -> Dict[str, float]:
 
 
 def keepout(out: str, plt) -> Dict[str, float]:
-    limits = dict(horizon=10.0, u_min=-0.01, u_max=0.01, u_softness=0.01, v_min=-0.02, v_max=0.02,
+    limits = dict(horizon=10.0, control_period=TS, u_min=-0.01, u_max=0.01, u_softness=0.01, v_min=-0.02, v_max=0.02,
                   v_softness=0.1)
     chaser, obstacle = Polytope.box(0.05), Polytope.box(0.1)
     at, identity, goal = np.array([0.3, 0.32, 0.0]), np.array([1.0, 0, 0, 0]), np.array([0.6, 0.6, 0.0])
@@ -223,9 +233,10 @@ def main(argv=None) -> int:
     c = keepout(args.out, plt)
     print("mpc3 demo")
     print(f"1. paper Fig. 3: 1-DoF, Ts = 0.5 s, p = 5 (dt = 2.5 s), n = 3, x0 = 1 m -> 0  [{a['path']}]")
-    print(f"   first control u(t0): MPC^3 {a['u0_mpc3']:+.4f}, discrete {a['u0_discrete']:+.4f} m/s^2")
+    print(f"   first control held for Ts: MPC^3 (mean over Ts) {a['u0_mpc3']:+.4f}, discrete "
+          f"{a['u0_discrete']:+.4f}, MPC^3 u(t0) as in the paper {a['u0_mpc3_start']:+.4f} m/s^2")
     print(f"   closed-loop cost sum Ts (u^2 + x^2) over 20 s: MPC^3 {a['cost_mpc3']:.4f}, "
-          f"discrete {a['cost_discrete']:.4f}")
+          f"discrete {a['cost_discrete']:.4f}, MPC^3 u(t0) {a['cost_mpc3_u0']:.4f}")
     print(f"   x after 20 s: MPC^3 {a['x_end_mpc3']:+.2e} m, discrete {a['x_end_discrete']:+.2e} m")
     print(f"   median step through Python: MPC^3 {a['step_us_mpc3']:.1f} us, discrete "
           f"{a['step_us_discrete']:.1f} us (cffi call included; native numbers: bench/README.md)")

@@ -128,6 +128,7 @@ def test_paper_preset():
     assert paper.quadrature == "fejer"
     assert paper.units == "tau"
     assert paper.constraint_points == "nodes"
+    assert paper.applied_control == "start"
     assert Options.paper(horizon=3.0).horizon == 3.0
     with Controller(N, Q, paper) as c:
         assert c.options.quadrature == "fejer"
@@ -164,6 +165,12 @@ BAD_OPTIONS = [
     (dict(u_max="big"), TypeError, "u_max"),
     (dict(u_max=[1 + 2j]), TypeError, "u_max"),
     (dict(control_weight=[[1.0]]), ValueError, "control_weight"),
+    (dict(control_period=-0.5), ValueError, "control_period"),
+    (dict(control_period=math.nan), ValueError, "control_period"),
+    (dict(control_period=5.0), ValueError, "control_period"),  # longer than the horizon
+    (dict(control_period="1"), TypeError, "control_period"),
+    (dict(applied_control="mean"), ValueError, "applied_control"),
+    (dict(applied_control=1), TypeError, "applied_control"),
 ]
 
 
@@ -602,3 +609,19 @@ def test_operators_layout():
 def test_operators_checks(n, exc):
     with _raises(exc, "n"):
         mpc3_c.operators(n)
+
+
+def test_sample_mean_control_is_the_plans_mean_over_the_period():
+    x, v, goal = np.array([1.0, -0.5, 0.2]), np.array([0.01, 0.0, -0.02]), np.zeros(3)
+    with Controller(3, 3, horizon=10.0, control_period=1.0) as c:
+        r = c.step(x, v, goal)
+        _, v_end, _ = c.evaluate(1.0)
+        np.testing.assert_allclose(r.control, (v_end - v) / 1.0, rtol=1e-12, atol=1e-15)
+        t = np.linspace(0.0, 1.0, 2001)
+        _, _, u = c.evaluate(t)
+        mean = np.trapz(u, t, axis=0) if hasattr(np, "trapz") else np.trapezoid(u, t, axis=0)
+        np.testing.assert_allclose(r.control, mean, rtol=1e-6, atol=1e-12)
+        assert not np.allclose(r.control, u[0])  # not u(t0): the plan turns within the period
+    with Controller(3, 3, horizon=10.0, control_period=1.0, applied_control="start") as c:
+        r = c.step(x, v, goal)
+        np.testing.assert_allclose(r.control, c.evaluate(0.0)[2], rtol=1e-12, atol=1e-15)

@@ -216,10 +216,16 @@ def test_c_api_keepout_null_and_range_arguments():
     pose = ffi.new("double[7]", [0.3, 0.32, 0.0, 1.0, 0.0, 0.0, 0.0])
     info = ffi.new("mpc3_step_info*")
     step = lib.mpc3_controller_step_keepout
-    assert step(c, x, x, goal, ffi.NULL, ffi.NULL, ffi.NULL, u, info) == lib.MPC3_NULL_ARGUMENT
-    assert step(c, ffi.NULL, x, goal, ffi.NULL, ffi.NULL, pose, u, info) == lib.MPC3_NULL_ARGUMENT
-    assert step(c, x, x, goal, ffi.NULL, ffi.new("double[4]", [2.0, 0, 0, 0]), pose, u, info) == lib.MPC3_INVALID_DATA
-    assert step(c, x, x, goal, ffi.NULL, ffi.NULL, pose, u, ffi.NULL) == lib.MPC3_OPTIMAL
+    N = ffi.NULL
+    assert step(c, x, x, goal, N, N, N, N, u, info) == lib.MPC3_NULL_ARGUMENT
+    assert step(c, N, x, goal, N, N, pose, N, u, info) == lib.MPC3_NULL_ARGUMENT
+    assert step(c, x, x, goal, N, ffi.new("double[4]", [2.0, 0, 0, 0]), pose, N, u, info) == lib.MPC3_INVALID_DATA
+    path = ffi.new("double[12]", [0.3] * 12)  # n = 3: four nodes
+    path[5] = math.nan
+    assert step(c, x, x, goal, N, N, pose, path, u, info) == lib.MPC3_INVALID_DATA
+    path[5] = 0.3
+    assert step(c, x, x, goal, N, N, pose, path, u, info) == lib.MPC3_OPTIMAL
+    assert step(c, x, x, goal, N, N, pose, N, u, N) == lib.MPC3_OPTIMAL
     assert lib.mpc3_controller_keepout_row(c, -1, ffi.NULL, ffi.NULL, ffi.NULL, ffi.NULL) == lib.MPC3_INVALID_DATA
     assert lib.mpc3_controller_keepout_capacity(c) == 8
     # q < 3 cannot enable keep-out, but may set it disabled
@@ -229,3 +235,57 @@ def test_c_api_keepout_null_and_range_arguments():
     ko.enabled = 0
     assert lib.mpc3_controller_set_keepout(c2, ko, box, box, 1) == lib.MPC3_OPTIMAL
     assert lib.mpc3_controller_keepout_capacity(c2) == 0
+
+
+def test_obstacle_paths_are_checked_and_a_static_path_is_the_static_step():
+    ctl = mpc3_c.Controller(3, 3, **DOCKING)
+    twin = mpc3_c.Controller(3, 3, **DOCKING)
+    ctl.set_keepout(CHASER, [OBSTACLE])
+    twin.set_keepout(CHASER, [OBSTACLE])
+    ops = mpc3_c.operators(3)
+    np.testing.assert_allclose(ctl.node_times, DOCKING["horizon"] / 2 * (ops["nodes"] + 1), rtol=1e-14)
+    x, v, goal = np.zeros(3), np.zeros(3), np.array([0.6, 0.6, 0.0])
+    at = np.array([0.3, 0.32, 0.0])
+    pose = (at, IDENTITY)
+    with pytest.raises(ValueError, match="obstacle_paths"):
+        ctl.step(x, v, goal, obstacle_poses=[pose], obstacle_paths=[None, None])
+    with pytest.raises(ValueError, match=r"obstacle_paths\[0\]"):
+        ctl.step(x, v, goal, obstacle_poses=[pose], obstacle_paths=[np.zeros((3, 3))])
+    with pytest.raises(ValueError, match=r"obstacle_paths\[0\]"):
+        ctl.step(x, v, goal, obstacle_poses=[pose], obstacle_paths=[np.full((4, 3), np.nan)])
+    for k in range(200):  # a path that stays at the pose is the static obstacle, to the bit
+        a = ctl.step(x, v, goal, obstacle_poses=[pose], obstacle_paths=[np.tile(at, (4, 1))])
+        b = twin.step(x, v, goal, obstacle_poses=[pose], obstacle_paths=[None])
+        assert np.array_equal(a.alpha, b.alpha) and a.keepout_rows == b.keepout_rows
+        x, v = x + 0.5 * v + 0.125 * a.control, v + 0.5 * a.control
+
+
+def test_moving_obstacle_rows_hold_where_it_will_be():
+    """An obstacle crossing the chaser's path at 12 mm/s: given its positions at the nodes' times,
+    every row holds against the obstacle where it will be and s stays above 1 on a fine grid of
+    the true motion."""
+    ctl = mpc3_c.Controller(3, 3, control_period=0.5, **DOCKING)
+    ctl.set_keepout(CHASER, [OBSTACLE], threshold=1.5)
+    start, velocity = np.array([0.4, -0.45, 0.02]), np.array([0.0, 0.012, 0.0])
+    x, v, goal = np.zeros(3), np.zeros(3), np.array([0.8, 0.0, 0.0])
+    worst_gap, min_s, rows = np.inf, np.inf, 0
+    for k in range(300):
+        t = 0.5 * k
+        path = start + np.outer(t + ctl.node_times, velocity)
+        r = ctl.step(x, v, goal, obstacle_poses=[(start + t * velocity, IDENTITY)], obstacle_paths=[path])
+        assert r.ok
+        for row in ctl.keepout_rows():
+            tk = ctl.node_times[row["node"]]
+            d = ctl.evaluate(tk)[0] - (start + (t + tk) * velocity)
+            s = scale_factor(CHASER, (ctl.evaluate(tk)[0], IDENTITY), OBSTACLE,
+                             (start + (t + tk) * velocity, IDENTITY)).s
+            worst_gap = min(worst_gap, s - row["gradient"] @ d)  # conservative: s >= g . d
+            rows += 1
+        for tj in np.linspace(0.0, 0.5, 10, endpoint=False):
+            p = x + v * tj + 0.5 * r.control * tj * tj
+            min_s = min(min_s, scale_factor(CHASER, (p, IDENTITY), OBSTACLE,
+                                            (start + (t + tj) * velocity, IDENTITY)).s)
+        x, v = x + 0.5 * v + 0.125 * r.control, v + 0.5 * r.control
+    assert rows > 10 and worst_gap >= -1e-9
+    assert min_s >= 1.2
+    assert np.linalg.norm(x - goal) < 0.01

@@ -1,0 +1,188 @@
+// The control period (Options::control_period, applied_control): the sample-mean control is the
+// plan's mean over [t0, t0 + Ts] (checked by an independent quadrature), hard limits hold on the
+// applied control and on the velocity at t0 + Ts in a zero-order-hold loop, and the closed loop
+// at Ts = 1 s with a heavy control weight no longer limit-cycles (it does with u(t0)).
+#include <mpc3/controller.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "check.hpp"
+#include "random.hpp"
+
+namespace {
+
+// mean_{[0, Ts]} u(t) = (v(Ts) - v0) / Ts, by quadrature of the planned control.
+template <int N>
+void sample_mean_is_the_plans_mean() {
+  static mpc3::Controller<N, 2> c;
+  mpc3::Options<2> o;
+  o.horizon = 7;
+  o.control_period = 1.3;
+  o.control_weight << 3, 0.2;
+  o.velocity_weight << 0.5, 0;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(N);
+  double worst = 0;
+  for (int t = 0; t < 50; ++t) {
+    Eigen::Vector2d x(rng.normal(), rng.normal()), v(rng.normal(), rng.normal()), xt(0, 1);
+    const auto r = c.step(x, v, xt);
+    CHECK(r.status == mpc3::Status::kOptimal);
+    for (int a = 0; a < 2; ++a) {
+      const double mean =
+          check::integrate([&](double s) { return c.plan().control(s)(a); }, 0, 1.3) / 1.3;
+      const double dv = (c.plan().velocity(1.3)(a) - v(a)) / 1.3;
+      worst = std::fmax(worst, std::fabs(r.control(a) - mean) / (1 + std::fabs(mean)));
+      worst = std::fmax(worst, std::fabs(r.control(a) - dv) / (1 + std::fabs(dv)));
+    }
+  }
+  std::printf("n=%d: sample-mean control against the quadrature of the plan: %.2e\n", N, worst);
+  CHECK(worst < 1e-12);
+}
+
+// Zero-order-hold loop with hard |u| <= 0.3 and |v| <= 0.5 from random large errors: the held
+// control and the sampled velocity never exceed the limits (the rows hold them exactly); the
+// applied u(t0) of the start option does not bound the velocity at the sample.
+template <int N>
+void hard_limits_hold_on_the_samples(mpc3::AppliedControl applied, double& u_excess,
+                                     double& v_excess, int& failures) {
+  static mpc3::Controller<N, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 10;
+  o.control_period = 1;
+  o.applied_control = applied;
+  o.u_min(0) = -0.3, o.u_max(0) = 0.3, o.v_min(0) = -0.5, o.v_max(0) = 0.5;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(3);
+  u_excess = v_excess = -1;
+  failures = 0;
+  for (int run = 0; run < 30; ++run) {
+    Eigen::Matrix<double, 1, 1> x(8 * rng.normal()), v(0.4 * rng.uniform(-1, 1)), xt(0.0);
+    for (int k = 0; k < 40; ++k) {
+      const auto r = c.step(x, v, xt);
+      if (r.status != mpc3::Status::kOptimal) {
+        ++failures;
+        break;
+      }
+      u_excess = std::fmax(u_excess, std::fabs(r.control(0)) / 0.3 - 1);
+      x(0) += v(0) + 0.5 * r.control(0);
+      v(0) += r.control(0);
+      v_excess = std::fmax(v_excess, std::fabs(v(0)) / 0.5 - 1);
+    }
+  }
+}
+
+void hard_limits() {
+  for (int mean = 1; mean >= 0; --mean) {
+    double u3, v3, u8, v8;
+    int f3, f8;
+    const auto applied = mean ? mpc3::AppliedControl::kSampleMean : mpc3::AppliedControl::kStart;
+    hard_limits_hold_on_the_samples<3>(applied, u3, v3, f3);
+    hard_limits_hold_on_the_samples<8>(applied, u8, v8, f8);
+    std::printf("hard |u| <= 0.3, |v| <= 0.5, Ts = 1 s, %s: worst relative excess of the held "
+                "control / sampled velocity: n=3 %+.2e / %+.2e, n=8 %+.2e / %+.2e (failures %d, "
+                "%d)\n",
+                mean ? "sample mean" : "u(t0)     ", u3, v3, u8, v8, f3, f8);
+    if (mean) CHECK(f3 == 0 && f8 == 0 && u3 <= 1e-9 && u8 <= 1e-9 && v3 <= 1e-9 && v8 <= 1e-9);
+  }
+}
+
+// The loop of issue 9: a heavy control weight, docking limits, Ts = 1 s, a few target changes.
+constexpr int kLeg = 300;  // steps per target
+
+struct LoopStats {
+  int sign_flips = 0;           // of the applied control, all axes, in steady transfer
+  double max_speed = 0;         // max |v| per axis over the run
+  double mean_iterations = 0;   // in steady transfer
+  int max_iterations = 0;
+  double final_error = 0;
+};
+
+template <int N>
+LoopStats heavy_weight_loop(mpc3::AppliedControl applied) {
+  static mpc3::Controller<N, 3> c;
+  mpc3::Options<3> o;
+  o.horizon = 10;
+  o.control_period = 1;
+  o.applied_control = applied;
+  o.control_weight.setConstant(100), o.position_weight.setConstant(1);
+  o.velocity_weight.setConstant(10);
+  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
+  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector3d targets[3] = {{2.5, -1.5, 1.0}, {-1.0, 1.5, 0.0}, {0.5, 0.5, -2.0}};
+  Eigen::Vector3d x = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero(), last_u = v;
+  LoopStats s;
+  long iterations = 0, counted = 0;
+  for (int k = 0; k < 3 * kLeg; ++k) {
+    const Eigen::Vector3d& target = targets[k / kLeg];
+    const auto r = c.step(x, v, target);
+    CHECK(r.status == mpc3::Status::kOptimal);
+    const bool steady = k % kLeg >= 5;  // the first steps after a target change re-plan
+    if (steady) {
+      iterations += r.iterations, ++counted;
+      for (int a = 0; a < 3; ++a)
+        if (r.control(a) * last_u(a) < 0 && std::fabs(r.control(a) - last_u(a)) > 0.005)
+          ++s.sign_flips;
+    }
+    if (r.iterations > s.max_iterations) s.max_iterations = r.iterations;
+    last_u = r.control;
+    x += v + 0.5 * r.control;
+    v += r.control;
+    s.max_speed = std::fmax(s.max_speed, v.cwiseAbs().maxCoeff());
+  }
+  s.mean_iterations = double(iterations) / double(counted);
+  s.final_error = (x - targets[2]).norm();
+  return s;
+}
+
+template <int N>
+void no_limit_cycle() {
+  const LoopStats start = heavy_weight_loop<N>(mpc3::AppliedControl::kStart);
+  const LoopStats mean = heavy_weight_loop<N>(mpc3::AppliedControl::kSampleMean);
+  for (const auto* s : {&start, &mean})
+    std::printf("n=%d Ts=1 s Wu=100 Wv=10, %s: sign flips %3d, max |v| %.4f, iterations mean "
+                "%.2f max %d, final error %.1e m\n",
+                N, s == &start ? "u(t0)      " : "sample mean", s->sign_flips, s->max_speed,
+                s->mean_iterations, s->max_iterations, s->final_error);
+  CHECK(start.sign_flips > 100);   // the paper's u(t0) held for 1 s limit-cycles
+  CHECK(mean.sign_flips <= 10);    // the period's mean does not
+  CHECK(mean.max_speed <= 0.0225);  // within the softness allowance of |v| <= 0.02
+  CHECK(mean.mean_iterations <= 1);
+  CHECK(mean.final_error < 0.01);
+}
+
+void invalid_periods() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 2;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  for (double ts : {-0.1, 2.5, std::nan(""), 1.0 / 0.0}) {
+    mpc3::Options<1> b = o;
+    b.control_period = ts;
+    CHECK(c.configure(b) == mpc3::Status::kInvalidData);
+  }
+  mpc3::Options<1> b = o;
+  b.applied_control = static_cast<mpc3::AppliedControl>(2);
+  CHECK(c.configure(b) == mpc3::Status::kInvalidData);
+  b = o, b.control_period = 2;  // the whole horizon is allowed
+  CHECK(c.configure(b) == mpc3::Status::kOptimal);
+  // Ts = 0 is u(t0) whatever applied_control says
+  b = o, b.control_period = 0, b.applied_control = mpc3::AppliedControl::kSampleMean;
+  CHECK(c.configure(b) == mpc3::Status::kOptimal);
+  const Eigen::Matrix<double, 1, 1> x(1.0), v(0.2), t(0.0);
+  const auto r = c.step(x, v, t);
+  CHECK_NEAR(r.control(0), c.plan().control(0)(0), 1e-13);
+}
+
+}  // namespace
+
+int main() {
+  sample_mean_is_the_plans_mean<3>();
+  sample_mean_is_the_plans_mean<8>();
+  hard_limits();
+  no_limit_cycle<3>();
+  no_limit_cycle<8>();
+  invalid_periods();
+  return check::summary("test_sample_period");
+}
