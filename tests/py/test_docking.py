@@ -40,7 +40,7 @@ def test_defaults_are_the_bundled_paper_scenario_with_the_papers_numbers():
 
 @pytest.mark.parametrize("data,message", [
     ({"controler": {}}, "controler: unknown field"),
-    ({"controller": {"horizon": 0.3}}, "controller.horizon: must be > control_period"),
+    ({"controller": {"horizon": 0.9}}, "controller.horizon: must be > control_period"),
     ({"chaser": {"mass": "heavy"}}, "chaser.mass: must be a number"),
     ({"chaser": {"mass": -1.0}}, "chaser.mass: must be > 0"),
     ({"agents": [{"position": [1.0, 2.0]}]}, "agents[0].position: must be a list of 3 numbers"),
@@ -353,7 +353,7 @@ def test_paper_run_docks_through_the_three_modes(paper_run):
     assert np.max(np.abs(com[:, 1:]), axis=1)[np.abs(com[:, 0]) < 0.15].min() > 0.1  # went round
     lim = agent["limits"]
     assert lim["force_delivered_excess"] <= 1e-12 + PAPER.dynamics.thrust_max - PAPER.limits.force
-    assert 0 < lim["delta_v"] < 1.0
+    assert 0 < lim["delta_v"] < 0.4
 
 
 def test_without_keepout_the_same_flight_collides():

@@ -7,7 +7,6 @@ the whole application changes in one place when the library does.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
@@ -31,23 +30,20 @@ class Obstacle:
 
 
 def controller_options(scenario: Scenario, speed: float) -> dict:
-    """The MPC's options for a per-axis velocity limit ``speed`` (the paper's limits otherwise)."""
+    """The MPC's options for a per-axis velocity limit ``speed`` (the paper's limits otherwise).
+
+    The control is held for a control period (zero-order hold), so the controller returns the
+    plan's mean control over that period and enforces the limits on it and on the velocity at
+    its end (``applied_control='sample_mean'``): applying u(t0) over 1 s limit-cycles."""
     c, lim = scenario.controller, scenario.limits
     u_max = lim.force / scenario.chaser.mass
     return dict(
-        horizon=c.horizon,
+        horizon=c.horizon, control_period=c.control_period, applied_control="sample_mean",
         position_weight=c.position_weight, velocity_weight=c.velocity_weight,
         control_weight=c.control_weight, slack_weight=c.slack_weight,
         u_min=-u_max, u_max=u_max, u_softness=lim.force_softness,
         v_min=-speed, v_max=speed, v_softness=lim.velocity_softness,
     )
-
-
-def node_times(n: int, horizon: float) -> np.ndarray:
-    """The times after a step at which the plan's nodes lie: t_k = horizon/2 (tau_k + 1) with the
-    descending Chebyshev-Gauss nodes tau_k = cos((k + 1/2) pi / (n + 1))."""
-    k = np.arange(n + 1)
-    return 0.5 * horizon * (np.cos((k + 0.5) * math.pi / (n + 1)) + 1.0)
 
 
 class Mpc:
@@ -60,7 +56,6 @@ class Mpc:
         self.speed = scenario.limits.velocity
         c = scenario.controller
         self.ctl = Controller(c.order, 3, **controller_options(scenario, self.speed))
-        self.node_times = node_times(c.order, c.horizon)
         self._bodies: Tuple[int, ...] = ()  # ids of the obstacle bodies set on the controller
         self.step_seconds: List[float] = []
         self.iterations: List[int] = []
@@ -92,6 +87,7 @@ class Mpc:
         if obstacles:
             result = self.ctl.step(position, velocity, goal,
                                    obstacle_poses=[(o.position, o.attitude) for o in obstacles],
+                                   obstacle_paths=[o.path for o in obstacles],
                                    chaser_attitude=attitude)
         else:
             result = self.ctl.step(position, velocity, goal)
@@ -107,5 +103,5 @@ class Mpc:
         after that plan (clipped to its horizon), or None without a plan."""
         if not self.has_plan:
             return None
-        t = np.clip(self.node_times + delay, 0.0, self.scenario.controller.horizon)
+        t = np.clip(self.ctl.node_times + delay, 0.0, self.scenario.controller.horizon)
         return self.ctl.evaluate(t)[0]

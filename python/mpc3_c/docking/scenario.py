@@ -2,7 +2,7 @@
 
 Every number of the study lives here, with the paper's case (Sec. IV) as the default. A file only
 needs the fields it changes; every field is checked when the scenario is built, and a bad one is
-reported by its dotted name (``controller.horizon: must be > control_period (0.5), got 0.2``).
+reported by its dotted name (``controller.horizon: must be > control_period (1), got 0.5``).
 Units: SI (m, s, kg, N, N m, rad/s); angles in the files are in degrees (fields ending ``_deg``).
 """
 
@@ -112,7 +112,7 @@ class KeepOut:
 class ControllerSpec:
     order: int = number(4, ge=3, le=10, integer=True)  # Chebyshev order n
     horizon: float = number(12.0, gt=0.0)  # s
-    control_period: float = number(0.5, gt=0.0)  # s
+    control_period: float = number(1.0, gt=0.0)  # s
     position_weight: float = number(1.0, ge=0.0)
     velocity_weight: float = number(0.0, ge=0.0)
     control_weight: float = number(1.0, gt=0.0)
