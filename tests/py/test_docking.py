@@ -164,13 +164,24 @@ def test_route_round_the_keepout_region_touches_it_only_at_the_tangent_point():
         return scale_factor(geo.chaser, (point, geo.ports["+x"].attitude), geo.target,
                             (geo.target_position, geo.target_attitude)).s
 
-    # The stall case of plain keep-out: behind the -x face, off the diagonal.
-    for p in (np.array([-0.276, -0.143, 0.218]), np.array([-0.8, 0.01, -0.02]), np.array([-0.3, 0.25, 0.1])):
-        carrot, _ = route(p, goal, geo.target_position, PAPER.guidance.routing_radius, 0.1, None,
-                          guidance._reach)
+    def carrot_from(p):
+        return route(p, goal, geo.target_position, PAPER.guidance.routing_radius, 0.1, None,
+                     guidance._reach)[0]
+
+    for p in (np.array([-0.8, 0.01, -0.02]), np.array([-0.4, -0.25, 0.3]), np.array([-0.45, 0.25, 0.1])):
+        assert s_at(p) > clearance
+        carrot = carrot_from(p)
         along = [s_at(p + t * (carrot - p)) for t in np.linspace(0.0, 1.0, 201)]
         assert min(along) == pytest.approx(clearance, abs=0.02)  # tangent: touches, does not enter
         assert s_at(carrot) >= clearance - 1e-9
+    # Inside the region (where plain keep-out stalled, behind the -x face): out to its boundary.
+    inside = np.array([-0.276, -0.143, 0.218])
+    assert s_at(inside) < clearance
+    assert s_at(carrot_from(inside)) == pytest.approx(clearance, rel=1e-9)
+    # Routing ends only once the straight line to A clears the region, not just the small sphere.
+    above = np.array([0.13, 0.0, 0.25])  # over the top face, A straight ahead and down
+    assert carrot_from(above) is not goal
+    assert route(above, goal, geo.target_position, PAPER.guidance.routing_radius, 0.1, None)[0] is goal
 
 
 # ---- guidance switching -------------------------------------------------------------------

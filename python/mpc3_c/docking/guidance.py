@@ -55,11 +55,12 @@ def route(position: np.ndarray, goal: np.ndarray, centre: np.ndarray, radius: fl
     """The routing point ("carrot") for flying from ``position`` to ``goal`` around the target at
     ``centre``, and the side taken.
 
-    If the segment position -> goal clears the sphere (``centre``, ``radius``), the goal itself
-    (side None). Otherwise the point ``lead`` metres beyond the tangent point T, along the tangent
-    from ``position`` in the plane of position, centre and goal, on the goal's side. The region
-    gone round is the sphere, or with ``reach`` (the distance from the centre to the region's
-    boundary along a unit direction) a convex region, whose tangent point is found numerically.
+    The region gone round is the sphere (``centre``, ``radius``), or with ``reach`` (the distance
+    from the centre to the region's boundary along a unit direction) a convex star-shaped region.
+    If the segment position -> goal clears the region, the goal itself (side None). Otherwise the
+    point ``lead`` metres beyond the tangent point T, along the tangent from ``position`` in the
+    plane of position, centre and goal, on the goal's side (for a region given by ``reach``, T is
+    found numerically).
     The segment to the carrot touches the region only at T, and on the boundary (T = position) it
     still points ahead, so the chaser slides round instead of stopping. Inside the region the
     carrot is the boundary point an arc ``lead`` ahead of the point straight out.
@@ -68,9 +69,7 @@ def route(position: np.ndarray, goal: np.ndarray, centre: np.ndarray, radius: fl
     the way round stays the same even when position, centre and goal are (nearly) collinear, the
     straight-behind case, where the plane is ill-defined and noise would flip it.
     """
-    seg = goal - position
-    t = float(np.clip(np.dot(centre - position, seg) / max(float(seg @ seg), 1e-300), 0.0, 1.0))
-    if np.linalg.norm(position + t * seg - centre) >= radius:
+    if _clears(position, goal, centre, radius, reach):
         return goal, None
     u = position - centre
     d = float(np.linalg.norm(u))
@@ -105,6 +104,23 @@ def route(position: np.ndarray, goal: np.ndarray, centre: np.ndarray, radius: fl
     tangent = centre + boundary(float(best.x))
     direction = tangent - position
     return tangent + lead * direction / np.linalg.norm(direction), side
+
+
+def _clears(position: np.ndarray, goal: np.ndarray, centre: np.ndarray, radius: float,
+            reach: Optional[Callable[[np.ndarray], float]]) -> bool:
+    """Whether the segment position -> goal stays out of the region gone round."""
+    seg = goal - position
+    if reach is None:
+        t = float(np.clip(np.dot(centre - position, seg) / max(float(seg @ seg), 1e-300), 0.0, 1.0))
+        return bool(np.linalg.norm(position + t * seg - centre) >= radius)
+
+    def depth(t: float) -> float:  # |x - c| / reach: < 1 inside, convex along a line for a gauge
+        x = position + t * seg - centre
+        r = float(np.linalg.norm(x))
+        return r / reach(x / r) if r > 0.0 else 0.0
+
+    best = minimize_scalar(depth, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-3})
+    return min(float(best.fun), depth(0.0), depth(1.0)) >= 1.0
 
 
 class Guidance:
@@ -194,9 +210,10 @@ class Guidance:
             goal = geo.sensor_goal(self.acquisition_com, port.attitude)
             routed = False
             if self.g.routing:
-                # The small sphere picks the way round; with keep-out the chaser goes round the
-                # region s < routing_clearance, so that the carrot is never where keep-out forbids
-                # and never straight behind a keep-out face (where the chaser would stop).
+                # Without keep-out the chaser goes round the small sphere; with keep-out round the
+                # region s < routing_clearance, until the straight line to A clears it: so that
+                # the carrot is never where keep-out forbids, never straight behind a keep-out
+                # face (where the chaser would stop), and the rows are a margin, not the route.
                 carrot, self.side = route(sensor, goal, geo.target_position, self.g.routing_radius,
                                           self.g.routing_lead, self.side,
                                           self._reach if self.keepout else None)

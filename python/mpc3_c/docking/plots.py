@@ -19,7 +19,6 @@ from typing import List
 import numpy as np
 
 from .geometry import BORESIGHT, Geometry, matrix
-from .guidance import Mode
 from .scenario import Scenario
 from .simulation import MODES, RunResult
 

@@ -141,7 +141,7 @@ class Guidance:
     routing: bool = flag(True)  # route the approach around the target (False: straight to A)
     standoff: float = number(0.2, gt=0.0)  # acquisition point: port-to-port distance [m]
     routing_radius: float = number(0.2, gt=0.0)  # sphere about the target centre [m]
-    routing_clearance: float = number(1.6, gt=1.0)  # s of a routing point, with keep-out
+    routing_clearance: float = number(1.8, gt=1.0)  # s of a routing point, with keep-out
     routing_lead: float = number(0.1, gt=0.0)  # carrot this far beyond the tangent point [m]
     acquire_radius: float = number(0.05, gt=0.0)  # APPROACH -> ACQUISITION within this of A
     acquire_exit_radius: float = number(0.12, gt=0.0)  # ACQUISITION -> APPROACH beyond this
