@@ -75,7 +75,8 @@ def trajectory(result: RunResult, scenario: Scenario, path: str) -> str:
     corner = geo.target_position - h
     ax2.add_patch(plt.Rectangle(corner[:2], 2 * h[0], 2 * h[1], color="grey", alpha=0.5, label="target"))
     circle = plt.Circle(geo.target_position[:2], scenario.guidance.routing_radius, fill=False, ls=":",
-                        color="grey", label="routing sphere (the way round)")
+                        color="grey",
+                        label=f"routing sphere {scenario.guidance.routing_radius:g} m (without keep-out)")
     ax2.add_patch(circle)
     for i, agent in enumerate(tr["agents"]):
         com, mode = agent["com"], agent["mode"]
@@ -123,7 +124,7 @@ def trajectory(result: RunResult, scenario: Scenario, path: str) -> str:
     ax3.legend(fontsize=7, loc="upper left")
     ax2.set(xlabel="x [m]", ylabel="y [m]", title="seen from +z", aspect="equal")
     ax2.grid(alpha=0.3)
-    ax2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4)
+    ax2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=4)
     s = result.summary
     fig.suptitle(f"{scenario.name}: run {s['index']} (seed {s['seed']}), {s['outcome']} at "
                  f"t = {s['t_end']:.1f} s, keep-out {'on' if s['keepout'] else 'off'}")
