@@ -200,9 +200,11 @@ class Guidance:
         attitude) has s = routing_clearance: s is positively 1-homogeneous in the offset from the
         target (fixed attitudes), so one LP at unit offset gives it."""
         geo = self.geometry
-        s = scale_factor(geo.chaser, (geo.target_position + direction, self.port.attitude), geo.target,
-                         (geo.target_position, geo.target_attitude)).s
-        return self.g.routing_clearance / s
+        result = scale_factor(geo.chaser, (geo.target_position + direction, self.port.attitude),
+                              geo.target, (geo.target_position, geo.target_attitude))
+        if not result.ok:
+            raise RuntimeError(f"routing: scale factor LP failed ({result.status.name})")
+        return self.g.routing_clearance / result.s
 
     def _command(self, r: np.ndarray, sensor: np.ndarray) -> Command:
         geo, port = self.geometry, self.port
