@@ -33,7 +33,7 @@ KEEPOUT_MODES = (Mode.APPROACH, Mode.ACQUISITION)  # the target is a keep-out ob
 
 @dataclass(frozen=True)
 class RunOptions:
-    keepout: bool = True  # False: no keep-out rows at all (to show that they are needed)
+    keepout: bool = True  # False: no keep-out rows, routing round the small sphere (it collides)
     trace: bool = False  # keep the full histories for plots (campaigns keep s per period only)
     # False: bodies pass through each other after a contact, to measure how deep the overlap
     # would go (the run is still a 'collision').
