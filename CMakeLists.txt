@@ -14,12 +14,12 @@ option(MPC3_BUILD_C_API "Build the C API shared library (libmpc3_c)" ON)
 option(MPC3_BUILD_TESTS "Build the C++ tests" ${MPC3_TOP_LEVEL})
 option(MPC3_BUILD_BENCHMARKS "Build the benchmark programs" ${MPC3_TOP_LEVEL})
 
-# The sizes compiled into the C API. Each size is its own translation unit (about 4 s each on two
-# cores, DESIGN.md section 7). MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g. "12:6;16:3".
-set(MPC3_CONTROLLER_ORDERS 3 4 5 6 7 8 9 10 CACHE STRING "Chebyshev orders n of the C API")
-set(MPC3_CONTROLLER_AXES 1 2 3 4 5 6 CACHE STRING "Axis counts q of the C API")
-# The default extras serve the Fejer convergence table (n up to 12) and the largest tested QP.
-set(MPC3_EXTRA_CONTROLLER_SIZES "11:1;12:1;12:6" CACHE STRING "Extra n:q controller sizes of the C API")
+# The sizes compiled into the C API: every order with every axis count. Each size is its own
+# translation unit (README, "Sizes"); MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g.
+# "9:4;16:3". The default grid holds what the tests, the demo and the application use.
+set(MPC3_CONTROLLER_ORDERS 3 4 5 6 7 8 10 12 CACHE STRING "Chebyshev orders n of the C API")
+set(MPC3_CONTROLLER_AXES 1 2 3 6 CACHE STRING "Axis counts q of the C API")
+set(MPC3_EXTRA_CONTROLLER_SIZES "" CACHE STRING "Extra n:q controller sizes of the C API")
 set(MPC3_DISCRETE_SAMPLES 5 10 20 40 CACHE STRING "Samples P of the discrete baseline in the C API")
 set(MPC3_DISCRETE_AXES 1 3 6 CACHE STRING "Axis counts q of the discrete baseline in the C API")
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 namespace mpc3 {
 
@@ -69,6 +70,63 @@ inline double integral(int j) { return (j % 2 == 1) ? 0.0 : 2.0 / (1.0 - double(
 
 }  // namespace cheb
 
+// The operators of order n at runtime size, in double, row-major, into caller storage:
+// nodes (n+1), T, beta, gamma ((n+1) x (n+1), row k at node k), T_start (n+1), Fejer weights
+// (n+1), the control, velocity and position series ((n+3) x (n+1), column j the Chebyshev
+// coefficients of x'', x', x for alpha = e_j), and the exact and Fejer forms ((n+3) x (n+3)).
+// Set-up code with runtime bounds on purpose: one body serves every order, where fixed-size
+// loops unrolled per order cost seconds of compile time each (README, "Build times").
+struct OperatorArrays {
+  double *nodes, *T, *T_start, *beta, *gamma, *fejer_weights;
+  double *control_series, *velocity_series, *position_series, *exact_form, *fejer_form;
+};
+
+inline void build_operators(int n, const OperatorArrays& out) {
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1>;  // maps only: nothing is allocated
+  using RowMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  const int m = n + 1, ms = n + 3;
+  const double pi = 3.14159265358979323846;
+  RowMap ctrl(out.control_series, ms, m), vel(out.velocity_series, ms, m),
+      pos(out.position_series, ms, m);
+  ctrl.setZero();
+  using Column = Eigen::Map<Vec, 0, Eigen::InnerStride<>>;
+  for (int j = 0; j < m; ++j) {  // column j: e_j integrated once and twice
+    ctrl(j, j) = 1;
+    const Column c(out.control_series + j, ms, Eigen::InnerStride<>(m));
+    Column v(out.velocity_series + j, ms, Eigen::InnerStride<>(m));
+    Column x(out.position_series + j, ms, Eigen::InnerStride<>(m));
+    cheb::integrate(c.head(ms - 1), v);
+    cheb::integrate(v.head(ms - 1), x);
+  }
+  // phi_k = T_0..T_{n+2} at node k, by the recurrence, kept in row k of exact_form until the
+  // Fejer form is built (exact_form has n+3 >= n+1 rows of n+3).
+  RowMap phi(out.exact_form, ms, ms);
+  for (int k = 0; k < m; ++k) {
+    const double tau = cheb::node(k, m), theta = (k + 0.5) * pi / m;
+    out.nodes[k] = tau;
+    auto row = phi.row(k);
+    cheb::basis(tau, row);
+    double w = 0;
+    for (int j = 1; j <= m / 2; ++j) w += std::cos(2 * j * theta) / (4.0 * j * j - 1);
+    out.fejer_weights[k] = (2.0 / m) * (1 - 2 * w);
+    for (int j = 0; j < m; ++j) {
+      out.T[k * m + j] = phi(k, j);
+      out.beta[k * m + j] = phi.row(k).dot(vel.col(j));
+      out.gamma[k * m + j] = phi.row(k).dot(pos.col(j));
+    }
+  }
+  for (int j = 0; j < m; ++j) out.T_start[j] = (j % 2 == 0) ? 1 : -1;
+  for (int i = 0; i < ms; ++i)
+    for (int j = 0; j < ms; ++j) {
+      double f = 0;  // sum_k w_k T_i(tau_k) T_j(tau_k)
+      for (int k = 0; k < m; ++k) f += out.fejer_weights[k] * phi(k, i) * phi(k, j);
+      out.fejer_form[i * ms + j] = f;
+    }
+  for (int i = 0; i < ms; ++i)  // int T_i T_j = (int T_{i+j} + int T_{|i-j|}) / 2
+    for (int j = 0; j < ms; ++j)
+      out.exact_form[i * ms + j] = 0.5 * (cheb::integral(i + j) + cheb::integral(i > j ? i - j : j - i));
+}
+
 template <int N, typename Scalar = double>
 struct ChebyshevOperators {
   static_assert(N >= 1, "Chebyshev order N must be at least 1");
@@ -79,8 +137,8 @@ struct ChebyshevOperators {
   using Row = Eigen::Matrix<Scalar, 1, kCoeffs>;
   using Nodes = Eigen::Matrix<Scalar, kCoeffs, 1>;
   // Column j: the Chebyshev coefficients of x'' (padded), x', x for alpha = e_j.
-  using SeriesMap = Eigen::Matrix<Scalar, kSeries, kCoeffs>;
-  using SeriesForm = Eigen::Matrix<Scalar, kSeries, kSeries>;
+  using SeriesMap = Eigen::Matrix<Scalar, kSeries, kCoeffs, Eigen::RowMajor>;
+  using SeriesForm = Eigen::Matrix<Scalar, kSeries, kSeries, Eigen::RowMajor>;
 
   Nodes nodes;          // Chebyshev-Gauss nodes, descending
   Square T;             // row k: T(tau_k)
@@ -91,57 +149,28 @@ struct ChebyshevOperators {
   SeriesForm exact_form;  // (c, d) -> int_{-1}^{1} c(tau) d(tau) dtau on Chebyshev coefficients
   SeriesForm fejer_form;  // the same integral by Fejer's rule at the nodes
 
+  ChebyshevOperators() {
+    if constexpr (std::is_same<Scalar, double>::value) {
+      build_operators(N, {nodes.data(), T.data(), T_start.data(), beta.data(), gamma.data(),
+                          fejer_weights.data(), control_series.data(), velocity_series.data(),
+                          position_series.data(), exact_form.data(), fejer_form.data()});
+    } else {
+      const ChebyshevOperators<N, double> d;
+      nodes = d.nodes.template cast<Scalar>(), T = d.T.template cast<Scalar>();
+      T_start = d.T_start.template cast<Scalar>(), beta = d.beta.template cast<Scalar>();
+      gamma = d.gamma.template cast<Scalar>(), fejer_weights = d.fejer_weights.template cast<Scalar>();
+      control_series = d.control_series.template cast<Scalar>();
+      velocity_series = d.velocity_series.template cast<Scalar>();
+      position_series = d.position_series.template cast<Scalar>();
+      exact_form = d.exact_form.template cast<Scalar>(), fejer_form = d.fejer_form.template cast<Scalar>();
+    }
+  }
+
   // beta(tau) for any tau (the rows at t0 + Ts): x'(tau) - x'(-1) = beta(tau) alpha.
   Row beta_at(double tau) const {
     Eigen::Matrix<double, 1, kSeries> b;
     cheb::basis(tau, b);
     return (b * velocity_series.template cast<double>()).template cast<Scalar>();
-  }
-
-  ChebyshevOperators() {
-    using D = Eigen::Matrix<double, kSeries, kCoeffs>;
-    D ctrl = D::Zero(), vel = D::Zero(), pos = D::Zero();
-    for (int j = 0; j < kCoeffs; ++j) {
-      Eigen::Matrix<double, kSeries, 1> c = Eigen::Matrix<double, kSeries, 1>::Zero(), v, x;
-      c(j) = 1;
-      cheb::integrate(c.head(kSeries - 1).eval(), v);
-      cheb::integrate(v.head(kSeries - 1).eval(), x);
-      ctrl.col(j) = c;
-      vel.col(j) = v;
-      pos.col(j) = x;
-    }
-    control_series = ctrl.template cast<Scalar>();
-    velocity_series = vel.template cast<Scalar>();
-    position_series = pos.template cast<Scalar>();
-
-    Eigen::Matrix<double, kCoeffs, kSeries> phi;  // T_0..T_{N+2} at the nodes
-    for (int k = 0; k < kCoeffs; ++k) {
-      const double tau = cheb::node(k, kCoeffs);
-      nodes(k) = Scalar(tau);
-      Eigen::Matrix<double, 1, kSeries> b;
-      cheb::basis(tau, b);
-      phi.row(k) = b;
-      T.row(k) = b.head(kCoeffs).template cast<Scalar>();
-      beta.row(k) = (b * vel).template cast<Scalar>();
-      gamma.row(k) = (b * pos).template cast<Scalar>();
-    }
-    for (int j = 0; j < kCoeffs; ++j) T_start(j) = Scalar((j % 2 == 0) ? 1 : -1);
-
-    const double pi = 3.14159265358979323846;
-    Eigen::Matrix<double, kCoeffs, 1> w;
-    for (int k = 0; k < kCoeffs; ++k) {
-      const double theta = (k + 0.5) * pi / kCoeffs;
-      double sum = 0;
-      for (int j = 1; j <= kCoeffs / 2; ++j) sum += std::cos(2 * j * theta) / (4.0 * j * j - 1);
-      w(k) = (2.0 / kCoeffs) * (1 - 2 * sum);
-    }
-    fejer_weights = w.template cast<Scalar>();
-    fejer_form = (phi.transpose() * w.asDiagonal() * phi).template cast<Scalar>();
-
-    // int T_i T_j = (int T_{i+j} + int T_{|i-j|}) / 2
-    for (int i = 0; i < kSeries; ++i)
-      for (int j = 0; j < kSeries; ++j)
-        exact_form(i, j) = Scalar(0.5 * (cheb::integral(i + j) + cheb::integral(i > j ? i - j : j - i)));
   }
 };
 

@@ -88,7 +88,7 @@ def test_keepout_qp_agrees_with_quadprog_and_rows_are_conservative():
     rng = np.random.default_rng(7)
     checked = 0
     worst = 0.0
-    for n, q in [(3, 3), (5, 3), (8, 6), (4, 4)]:
+    for n, q in [(3, 3), (5, 3), (8, 6), (4, 6)]:
         ctl = mpc3_c.Controller(n, q, **DOCKING)
         ctl.set_keepout(CHASER, [OBSTACLE], softness=0.2)
         obstacle_at = np.array([0.3, 0.32, 0.0])
