@@ -89,6 +89,26 @@ def _out(ffi: Any, array: np.ndarray) -> Any:
     return ffi.from_buffer("double[]", array, require_writable=True)
 
 
+_F64 = np.dtype(np.float64)
+_STATE_NAMES = ("position", "velocity", "target_position", "target_velocity")
+
+
+class _StepBuffers:
+    """Arrays a step reads and writes, allocated once per object with their C pointers, so
+    that a step makes no cffi pointer and no array but the copies it returns."""
+
+    def __init__(self, ffi: Any, q: int, plan_shape: Tuple[int, int]) -> None:
+        self.states = np.zeros((4, q))  # position, velocity, target position, target velocity
+        base = ffi.from_buffer("double[]", self.states, require_writable=True)
+        self.state_ptrs = tuple(base + i * q for i in range(4))
+        self.control = np.zeros(q)
+        self.control_ptr = ffi.from_buffer("double[]", self.control, require_writable=True)
+        self.plan = np.zeros(plan_shape)
+        self.plan_ptr = ffi.from_buffer("double[]", self.plan, require_writable=True)
+        self.slack = ffi.new("double *")
+        self.iterations = ffi.new("int *")
+
+
 def _sizes(getter: Any) -> List[Tuple[int, int]]:
     ffi, _ = _ffi.load()
     a = ffi.new("int[1]")
@@ -241,6 +261,9 @@ class _Mpc(_Handle):
         self._q = q
         self._options = opts
         self._has_plan = False
+        self._io = _StepBuffers(ffi, q, self._plan_shape())
+        self._c_step = getattr(lib, f"mpc3_{self._prefix}_step")
+        self._c_plan = getattr(lib, f"mpc3_{self._prefix}_plan")
 
     # ---- properties ---------------------------------------------------------------------------
     @property
@@ -283,32 +306,41 @@ class _Mpc(_Handle):
             tv = state_vector(target_velocity, "target_velocity", q)
         return p, v, tp, tv
 
+    def _load_states(self, values: Tuple[Any, Any, Any, Any]) -> None:
+        """Copy the state and target into the input buffer. A float64 array of shape (q,) is
+        copied as it is, and its values are left to the library's finiteness check (_step names
+        the argument if C rejects it); anything else goes through the full checks first."""
+        rows = self._io.states
+        shape = rows.shape[1:]
+        for i, value in enumerate(values):
+            if value is None:  # target_velocity
+                rows[i] = 0.0
+            elif type(value) is np.ndarray and value.dtype == _F64 and value.shape == shape:
+                rows[i] = value
+            else:
+                rows[i] = state_vector(value, _STATE_NAMES[i], self._q)
+
     def _step(self, position: Any, velocity: Any, target_position: Any, target_velocity: Any,
               call: Any = None):
-        ffi, lib = _ffi.load()
-        p, v, tp, tv = self._states(position, velocity, target_position, target_velocity)
+        values = (position, velocity, target_position, target_velocity)
         handle = self._h()
-        control = np.zeros(self._q)
-        iterations = ffi.new("int *")
+        self._load_states(values)
+        io = self._io
+        p, v, tp, tv = io.state_ptrs
         if call is None:
-            code = getattr(lib, f"mpc3_{self._prefix}_step")(
-                handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv),
-                _out(ffi, control), iterations,
-            )
+            code = self._c_step(handle, p, v, tp, tv, io.control_ptr, io.iterations)
         else:  # the keep-out step: call(handle, p, v, tp, tv, control) -> (code, iterations)
-            code, iterations[0] = call(handle, p, v, tp, tv, control)
-        status = check_call(code, f"{type(self).__name__}.step")
-        plan = np.full(self._plan_shape(), np.nan)
-        slack = math.nan
-        if status is Status.OPTIMAL:
-            slack_out = ffi.new("double *")
-            check_call(
-                getattr(lib, f"mpc3_{self._prefix}_plan")(handle, _out(ffi, plan), slack_out),
-                f"{type(self).__name__}.step (reading the plan)",
-            )
-            slack = float(slack_out[0])
-            self._has_plan = True
-        return status, control, int(iterations[0]), plan, slack
+            code, io.iterations[0] = call(handle, p, v, tp, tv, io.control_ptr)
+        if code != 0:  # not MPC3_OPTIMAL: argument errors raise, solver failures are returned
+            if code == Status.INVALID_DATA:
+                self._states(*values)  # raises, naming the argument, if the state is at fault
+            status = check_call(code, f"{type(self).__name__}.step")
+            return status, io.control.copy(), int(io.iterations[0]), np.full(io.plan.shape, np.nan), math.nan
+        code = self._c_plan(handle, io.plan_ptr, io.slack)
+        if code != 0:
+            check_call(code, f"{type(self).__name__}.step (reading the plan)")
+        self._has_plan = True
+        return Status.OPTIMAL, io.control.copy(), int(io.iterations[0]), io.plan.copy(), float(io.slack[0])
 
     def __repr__(self) -> str:
         a, b = self._size_names
@@ -376,12 +408,12 @@ class Controller(_Mpc):
         ffi, lib = _ffi.load()
         info = ffi.new("mpc3_step_info *")
 
-        def call(handle: Any, p: Any, v: Any, tp: Any, tv: Any, control: np.ndarray):
+        def call(handle: Any, p: Any, v: Any, tp: Any, tv: Any, control: Any):
             code = lib.mpc3_controller_step_keepout(
-                handle, _dbl(ffi, p), _dbl(ffi, v), _dbl(ffi, tp), _dbl(ffi, tv),
+                handle, p, v, tp, tv,
                 ffi.NULL if attitude is None else _dbl(ffi, attitude),
                 ffi.NULL if poses is None else _dbl(ffi, poses),
-                ffi.NULL if paths is None else _dbl(ffi, paths), _out(ffi, control), info,
+                ffi.NULL if paths is None else _dbl(ffi, paths), control, info,
             )
             return code, info.iterations
 

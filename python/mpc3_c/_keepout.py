@@ -11,7 +11,7 @@ The scale factor is the LP in ``x = [p; s]``::
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple, Tuple
+from typing import Any, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -45,7 +45,7 @@ class Polytope:
     normalised rows, in the given order. 4 to ``MAX_FACES`` (32) faces.
     """
 
-    __slots__ = ("_A", "_b")
+    __slots__ = ("_A", "_b", "_c")
 
     def __init__(self, A: Any, b: Any) -> None:
         A_arr = as_numeric_array(A, "A")
@@ -81,6 +81,7 @@ class Polytope:
         self._b = np.frombuffer(ffi.buffer(out.offsets), dtype=np.float64)[:faces].copy()
         self._A.setflags(write=False)
         self._b.setflags(write=False)
+        self._c = out  # the validated C struct, handed to the library as it is
 
     @classmethod
     def box(cls, half_extents: Any) -> "Polytope":
@@ -153,20 +154,16 @@ class Polytope:
         return int(self._b.shape[0])
 
     def _c_struct(self) -> Any:
-        """This polytope as a C mpc3_polytope (for the controller's keep-out)."""
-        ffi, _ = _ffi.load()
-        out = ffi.new("mpc3_polytope*")
-        out.num_faces = self.num_faces
-        for j in range(self.num_faces):
-            for k in range(3):
-                out.normals[3 * j + k] = float(self._A[j, k])
-            out.offsets[j] = float(self._b[j])
-        return out
+        """This polytope as a C mpc3_polytope* (the library's own normalised copy)."""
+        return self._c
 
     def contains(self, y: Any, tol: float = 0.0) -> bool:
         """Whether body-frame point y satisfies A y <= b + tol."""
         yv = as_float_array(y, "y", (3,), shape_text="3 entries")
         return bool(np.all(self._A @ yv <= self._b + tol))
+
+    def __reduce__(self) -> Any:  # pickles as its faces (the C struct is rebuilt)
+        return (Polytope, (self._A.copy(), self._b.copy()))
 
     def __repr__(self) -> str:
         return f"Polytope(num_faces={self.num_faces})"
@@ -236,6 +233,39 @@ def _pose(value: Any, name: str) -> Tuple[np.ndarray, np.ndarray, bool]:
     )
 
 
+_F64 = np.dtype(np.float64)
+
+
+def _quaternion_pose_fast(value: Any) -> Optional[np.ndarray]:
+    """The 7 doubles of a (position, quaternion) pair of float64 arrays of shapes (3,) and (4,),
+    unchecked (the library checks finiteness and the unit norm); None for anything else."""
+    if type(value) not in (tuple, list) or len(value) != 2:
+        return None
+    position, quaternion = value
+    if not (type(position) is np.ndarray and type(quaternion) is np.ndarray and
+            position.dtype == _F64 and quaternion.dtype == _F64 and
+            position.shape == (3,) and quaternion.shape == (4,)):
+        return None
+    out = np.empty(7)
+    out[:3] = position
+    out[3:] = quaternion
+    return out
+
+
+_RESULT_OFFSETS: dict = {}
+
+
+def _read_result(ffi: Any, out: Any, chaser_faces: int, target_faces: int) -> dict:
+    """The arrays of an mpc3_scale_factor_result, read in one pass over its bytes."""
+    if not _RESULT_OFFSETS:
+        for field in ("p", "dr_c", "dr_t", "dphi_c", "dphi_t", "z_c", "z_t"):
+            _RESULT_OFFSETS[field] = ffi.offsetof("mpc3_scale_factor_result", field)
+    raw = ffi.buffer(out)
+    counts = {"z_c": chaser_faces, "z_t": target_faces}
+    return {f: np.frombuffer(raw, np.float64, counts.get(f, 3), off).copy()
+            for f, off in _RESULT_OFFSETS.items()}
+
+
 def scale_factor(chaser: Polytope, pose_c: Any, target: Polytope, pose_t: Any) -> ScaleFactorResult:
     """The minimum common scaling factor s* of two polytopes and its gradients.
 
@@ -251,10 +281,15 @@ def scale_factor(chaser: Polytope, pose_c: Any, target: Polytope, pose_t: Any) -
         raise TypeError(f"chaser must be a Polytope, got {type(chaser).__name__}")
     if not isinstance(target, Polytope):
         raise TypeError(f"target must be a Polytope, got {type(target).__name__}")
-    rc, att_c, quat_c = _pose(pose_c, "pose_c")
-    rt, att_t, quat_t = _pose(pose_t, "pose_t")
     ffi, lib = _ffi.load()
     out = ffi.new("mpc3_scale_factor_result*")
+    pc, pt = _quaternion_pose_fast(pose_c), _quaternion_pose_fast(pose_t)
+    if pc is not None and pt is not None:  # the common case: straight to C, which checks
+        code = lib.mpc3_scale_factor_polytopes(chaser._c, _dbl(ffi, pc), target._c, _dbl(ffi, pt), out)
+        if code != lib.MPC3_INVALID_DATA:
+            return _result(ffi, code, out, chaser, target)
+    rc, att_c, quat_c = _pose(pose_c, "pose_c")
+    rt, att_t, quat_t = _pose(pose_t, "pose_t")
     Ac, bc, At, bt = chaser._A, chaser._b, target._A, target._b
     Ac_p, bc_p = _dbl(ffi, np.ascontiguousarray(Ac)), _dbl(ffi, bc)
     At_p, bt_p = _dbl(ffi, np.ascontiguousarray(At)), _dbl(ffi, bt)
@@ -272,21 +307,22 @@ def scale_factor(chaser: Polytope, pose_c: Any, target: Polytope, pose_t: Any) -
             Ac_p, bc_p, chaser.num_faces, _dbl(ffi, rc), _dbl(ffi, Rc), At_p, bt_p,
             target.num_faces, _dbl(ffi, rt), _dbl(ffi, Rt), out,
         )
+    return _result(ffi, code, out, chaser, target)
+
+
+def _result(ffi: Any, code: int, out: Any, chaser: Polytope, target: Polytope) -> ScaleFactorResult:
     status = check_call(code, "scale_factor")
-
-    def vec(field: Any, n: int) -> np.ndarray:
-        return np.array([field[i] for i in range(n)], dtype=np.float64)
-
+    a = _read_result(ffi, out, chaser.num_faces, target.num_faces)
     return ScaleFactorResult(
         status=status,
         s=float(out.s),
-        witness=vec(out.p, 3),
-        grad_r_chaser=vec(out.dr_c, 3),
-        grad_r_target=vec(out.dr_t, 3),
-        grad_phi_chaser=vec(out.dphi_c, 3),
-        grad_phi_target=vec(out.dphi_t, 3),
-        z_chaser=vec(out.z_c, chaser.num_faces),
-        z_target=vec(out.z_t, target.num_faces),
+        witness=a["p"],
+        grad_r_chaser=a["dr_c"],
+        grad_r_target=a["dr_t"],
+        grad_phi_chaser=a["dphi_c"],
+        grad_phi_target=a["dphi_t"],
+        z_chaser=a["z_c"],
+        z_target=a["z_t"],
         iterations=int(out.iterations),
         flags=int(out.flags),
     )
