@@ -227,8 +227,9 @@ class Controller {
             (at[k] - there.position).norm() >=
                 keepout_.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
+        // s and ds/dr only: no contact-point search (scale_factor's contact_point).
         const auto sf = scale_factor(*scene.chaser, Pose<Scalar>(at[k], scene.chaser_attitude),
-                                     scene.obstacles[o], there, keepout_.lp_iterations);
+                                     scene.obstacles[o], there, keepout_.lp_iterations, false);
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
         if (!(sf.s < keepout_.threshold)) continue;
         KeepOutCandidate<Scalar> c;
@@ -239,7 +240,7 @@ class Controller {
           // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
           const Vec3 prev = plan_.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
           const auto sp = scale_factor(*scene.chaser, Pose<Scalar>(prev, scene.chaser_attitude),
-                                       scene.obstacles[o], there, keepout_.lp_iterations);
+                                       scene.obstacles[o], there, keepout_.lp_iterations, false);
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }

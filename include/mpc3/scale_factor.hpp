@@ -299,7 +299,10 @@ class SmallLP {
 constexpr int kMaxEnumeratedActive = 8;  // C(8, 4) = 70 bases at most, each a 4 x 4 solve
 
 // s* and its gradients for a chaser and a target. max_iterations bounds each LP (the main one
-// and, in the contact-set case, each of the four extent LPs). Status: kOptimal; kInvalidData for
+// and, in the contact-set case, each of the four extent LPs). With contact_point = false the
+// contact-set centre is not searched (no extent LPs): s, z and ds/dr are the same, the witness
+// and ds/dphi are those of the LP's vertex (what the controller's keep-out rows need: they use
+// s and ds/dr only, and two boxes with parallel faces are the common case). Status: kOptimal; kInvalidData for
 // an invalid polytope (see Polytope::valid()), an invalid pose (non-finite, not a rotation, a
 // rejected quaternion) or max_iterations <= 0; kIterationLimit; kNumericalFailure if the
 // working rows become dependent or the final residual check fails. Only kOptimal fills s* and
@@ -309,7 +312,8 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
                                                const Pose<Scalar>& pose_c,
                                                const Polytope<Ft, Scalar>& target,
                                                const Pose<Scalar>& pose_t,
-                                               int max_iterations = 100) {
+                                               int max_iterations = 100,
+                                               bool contact_point = true) {
   using S = Scalar;
   using Vec3 = Eigen::Matrix<S, 3, 1>;
   using Vec4 = Eigen::Matrix<S, 4, 1>;
@@ -464,7 +468,7 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
 
   // Non-unique contact point: centre of P* = {p : [p; s*] feasible} in the plane orthogonal to n.
   Vec3 p = xs.template head<3>();
-  if ((face || na > 4 || lmin <= Tol::dual * lmax) && grad.norm() > 0) {
+  if (contact_point && (face || na > 4 || lmin <= Tol::dual * lmax) && grad.norm() > 0) {
     const Vec3 n = grad.normalized();
     int axis = 0;  // the coordinate axis least aligned with n
     for (int i = 1; i < 3; ++i)

@@ -179,6 +179,7 @@ void test_invalid_input() {
 void test_boxes_closed_form() {
   check::Random rng(11);
   double worst = 0;
+  int extent_lps_skipped = 0;
   for (int i = 0; i < 500; ++i) {
     const Vec3 hc(rng.uniform(0.1, 2), rng.uniform(0.1, 2), rng.uniform(0.1, 2));
     const Vec3 ht(rng.uniform(0.1, 2), rng.uniform(0.1, 2), rng.uniform(0.1, 2));
@@ -199,8 +200,18 @@ void test_boxes_closed_form() {
     // Euler: s is 1-homogeneous in r_t - r_c, so ds/dr_t . (r_t - r_c) = s
     CHECK_NEAR(r.ds_dr_target.dot(Q * dr), r.s, 1e-12 * (1 + r.s));
     CHECK((r.ds_dr_target + r.ds_dr_chaser).norm() == 0);
+    // Without the contact-point search: the same s, z and ds/dr, no extent LPs.
+    const Result v = mpc3::scale_factor(Body::box(hc), Pose(rc, Q), Body::box(ht), Pose(rc + Q * dr, Q),
+                                        100, false);
+    CHECK(v.status == mpc3::Status::kOptimal && v.s == r.s && v.z_chaser == r.z_chaser &&
+          v.z_target == r.z_target && v.ds_dr_chaser == r.ds_dr_chaser);
+    CHECK(!(v.flags & mpc3::kScaleContactSet) && v.iterations <= r.iterations);
+    extent_lps_skipped += (r.flags & mpc3::kScaleContactSet) ? 1 : 0;
   }
-  std::printf("boxes: worst relative error against the closed form %.2e\n", worst);
+  std::printf("boxes: worst relative error against the closed form %.2e; %d of 500 pairs had a "
+              "contact set (extent LPs, skipped with contact_point = false)\n", worst,
+              extent_lps_skipped);
+  CHECK(extent_lps_skipped > 100);  // parallel faces: the common case of two boxes
   CHECK(worst < 1e-13);
 
   // Touching face to face: s = 1 exactly (dyadic data).
