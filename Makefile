@@ -2,10 +2,12 @@
 # (run as root): system packages only when missing, a venv in .venv, `pip install .`.
 #
 #   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
-#   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
+#   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
+#   make montecarlo  the docking application's 500-run Monte Carlo campaign (out/docking/montecarlo)
 #   make bench  native step time against DAQP (bench/README.md)
 #   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7 (bench/m7/README.md)
 #   make firmware  the Teensy 4.1 image (.hex), its size report and static checks (firmware/teensy41)
+#   make build-times  compile time per translation unit of the last builds (COLD=1: a cold build first)
 #   make clean  build trees and caches (make distclean also removes .venv)
 
 SHELL       := /bin/bash
@@ -24,7 +26,8 @@ JOBS        ?= 2
 APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev \
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
   qemu-system-arm teensy-loader-cli
-PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja
+PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja \
+  tqdm dask distributed
 
 export DEBIAN_FRONTEND := noninteractive
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
@@ -43,12 +46,23 @@ export CMAKE_CXX_COMPILER_LAUNCHER := ccache
 export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
-.PHONY: test demo bench bench-m7 firmware clean distclean system venv install cpp-test m7-test py-test
+.PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test
 
 test: install cpp-test m7-test py-test
 
+# The plots of the controller (out/), then the docking application (out/docking/): one run and
+# a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
+# a face, and two chasers (docs/docking.md).
 demo: install
 	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.demo
+	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.docking --runs 20 --workers $(JOBS) --out out/docking/paper
+	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.docking --no-keepout --out out/docking/no_keepout
+	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.docking --scenario behind_face --out out/docking/behind_face
+	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.docking --agents 2 --out out/docking/two_chasers
+
+# The paper's 500-run Monte Carlo campaign of the docking (docs/docking.md), 5-10 min on 2 cores.
+montecarlo: install
+	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.docking --runs 500 --workers $(JOBS) --out out/docking/montecarlo
 
 # Native step time of Controller<3,3> and <8,6> against DAQP in the same run (bench/README.md).
 bench: system
@@ -68,6 +82,10 @@ firmware: system
 	cmake --build "$(BUILD_DIR)/teensy41" --target mpc3_teensy41_size
 	ctest --test-dir "$(BUILD_DIR)/teensy41" -j$(JOBS) --output-on-failure
 	@echo "hex: $(BUILD_DIR)/teensy41/firmware/teensy41/mpc3_teensy41.hex"
+
+# Compile time per translation unit from the Ninja logs of _skbuild/ and build/ (tools/).
+build-times: system
+	"$(PYTHON)" "$(ROOT)/tools/build_times.py" $(if $(COLD),--cold --jobs $(JOBS))
 
 # ---- set-up -------------------------------------------------------------------------------
 # Debian packages: `apt-get update` once and `apt-get install` only when something is missing.
@@ -116,7 +134,7 @@ install: venv
 # The C++ tests need only the header-only core: the C API library is built once, by pip.
 cpp-test: system
 	cmake -S "$(ROOT)" -B "$(BUILD_DIR)" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF
+	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF
 	cmake --build "$(BUILD_DIR)" -j$(JOBS)
 	ctest --test-dir "$(BUILD_DIR)" --output-on-failure
 
