@@ -18,7 +18,8 @@ using Poly = Polytope<MPC3_MAX_FACES, double>;
 // The scale factor at the C API's face capacity is compiled once (scale_factor_c.cpp), not in
 // every controller size's translation unit.
 extern template ScaleFactorResult<MPC3_MAX_FACES, MPC3_MAX_FACES, double> scale_factor(
-    const capi::Poly&, const Pose<double>&, const capi::Poly&, const Pose<double>&, int, bool);
+    const capi::Poly&, const Pose<double>&, const capi::Poly&, const Pose<double>&, int, bool,
+    ScaleFactorBasis*);
 
 namespace capi {
 

@@ -6,7 +6,7 @@
 
 template mpc3::ScaleFactorResult<MPC3_MAX_FACES, MPC3_MAX_FACES, double> mpc3::scale_factor(
     const mpc3::capi::Poly&, const mpc3::Pose<double>&, const mpc3::capi::Poly&,
-    const mpc3::Pose<double>&, int, bool);
+    const mpc3::Pose<double>&, int, bool, mpc3::ScaleFactorBasis*);
 
 namespace {
 

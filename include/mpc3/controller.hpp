@@ -45,6 +45,9 @@ class Controller {
   static constexpr int kVariables = kCoeffs * Q + 1;
   static constexpr int kRows = kRowsPerAxis * Q;
   static constexpr int kMaxKeepOutRows = K;
+  // Obstacles whose scale-factor LPs start warm from their last basis (the rest start cold): as
+  // many as K rows serve at one row per node.
+  static constexpr int kWarmObstacles = K > 0 ? (K + N) / (N + 1) : 1;
   using Axes = Eigen::Matrix<Scalar, Q, 1>;
   using Opts = Options<Q, Scalar>;
   using Result = StepResult<Scalar, Q>;
@@ -203,7 +206,7 @@ class Controller {
   template <int Fc, int Fo>
   Status find_keepout_rows(const Plan<N, Q, Scalar>& p, const KeepOutScene<Fc, Fo, Scalar>& scene,
                            const KeepOutCandidate<Scalar>* added, int num_added,
-                           KeepOutShortlist<Scalar, K>& wanted) const {
+                           KeepOutShortlist<Scalar, K>& wanted) {
     const Vec3 now = p.x0.template head<3>();
     Vec3 at[kCoeffs];
     bool evaluated = false;
@@ -227,9 +230,11 @@ class Controller {
             (at[k] - there.position).norm() >=
                 keepout_.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
-        // s and ds/dr only: no contact-point search (scale_factor's contact_point).
+        // s and ds/dr only: no contact-point search (scale_factor's contact_point); warm from
+        // the basis this node had last time against this obstacle.
         const auto sf = scale_factor(*scene.chaser, Pose<Scalar>(at[k], scene.chaser_attitude),
-                                     scene.obstacles[o], there, keepout_.lp_iterations, false);
+                                     scene.obstacles[o], there, keepout_.lp_iterations, false,
+                                     basis(node_bases_, o, k));
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
         if (!(sf.s < keepout_.threshold)) continue;
         KeepOutCandidate<Scalar> c;
@@ -240,7 +245,8 @@ class Controller {
           // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
           const Vec3 prev = plan_.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
           const auto sp = scale_factor(*scene.chaser, Pose<Scalar>(prev, scene.chaser_attitude),
-                                       scene.obstacles[o], there, keepout_.lp_iterations, false);
+                                       scene.obstacles[o], there, keepout_.lp_iterations, false,
+                                       basis(previous_bases_, o, k));
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }
@@ -249,6 +255,12 @@ class Controller {
       }
     }
     return Status::kOptimal;
+  }
+
+  // The warm-start basis of the LP of obstacle o at node k (null beyond the kept obstacles).
+  using Bases = ScaleFactorBasis[kWarmObstacles][kCoeffs];
+  static ScaleFactorBasis* basis(Bases& bases, int o, int k) {
+    return o < kWarmObstacles ? &bases[o][k] : nullptr;
   }
 
   // Where obstacle o is at node k: on its path if the scene has paths, else at its pose.
@@ -274,6 +286,9 @@ class Controller {
   Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), 1> nodes_;
   KeepOutOptions<Scalar> keepout_;
   KeepOutCandidate<Scalar> keepout_rows_[K > 0 ? K : 1];
+  // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the
+  // previous plan's.
+  ScaleFactorBasis node_bases_[kWarmObstacles][kCoeffs], previous_bases_[kWarmObstacles][kCoeffs];
   // The applied control from alpha, physical: T(-1) / h^2, or beta(tau_s) / (h Ts) (sample mean).
   Eigen::Matrix<Scalar, 1, kCoeffs> applied_;
 };

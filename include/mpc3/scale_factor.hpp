@@ -56,6 +56,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "polytope.hpp"
 #include "status.hpp"
@@ -100,6 +101,16 @@ struct ScaleFactorResult {
   Vec3 ds_dphi_chaser = Vec3::Zero(), ds_dphi_target = Vec3::Zero();  // body frames
   int iterations = 0;  // active-set changes, all LPs together
   unsigned flags = 0;  // ScaleFactorFlags
+};
+
+// The optimal basis of a scale-factor LP: the four rows (chaser faces 0..Fc-1, then target faces)
+// whose intersection is the optimal vertex. Kept by the caller between calls of scale_factor for
+// the same pair of bodies: the next LP starts by checking that basis, and as long as the same
+// facet pair is in contact (the common case between control steps) that check is the whole
+// solve. Any basis is safe to pass: it is used only if it is primal and dual feasible.
+struct ScaleFactorBasis {
+  int rows[4] = {-1, -1, -1, -1};
+  bool valid() const { return rows[0] >= 0; }
 };
 
 namespace detail {
@@ -227,7 +238,54 @@ class SmallLP {
     return true;
   }
 
+  // x and the multipliers from the basis rows_in (ascending) alone: the vertex g_w x = h_w and
+  // g_w' lambda = -e_4, by Gaussian elimination (exact on exact data, such as axis-aligned
+  // boxes). True if that vertex is feasible (every row within the final residual check's
+  // tolerance) and the multipliers are dual feasible, i.e. the basis is optimal for min s.
+  bool from_basis(const int* rows_in) {
+    for (int i = 0; i < 4; ++i)
+      if (rows_in[i] < 0 || rows_in[i] >= rows) return false;
+    set_working(rows_in, 4);
+    Mat4 gw;
+    Vec4 hw, lam(0, 0, 0, -1);
+    for (int i = 0; i < 4; ++i) gw.row(i) = g.row(w[i]), hw(i) = h(w[i]);
+    if (!solve4(gw, hw) || !solve4(gw.transpose(), lam)) return false;
+    x = hw;
+    S most = 0;
+    for (int i = 0; i < 4; ++i) lambda[i] = lam(i), most = lam(i) > most ? lam(i) : most;
+    if (!(most > 0)) return false;
+    for (int i = 0; i < 4; ++i)
+      if (lambda[i] < -Tol::dual * most) return false;
+    for (int j = 0; j < rows; ++j)
+      if (!in_w_[j] && !(slack(j) >= -10 * tol_[j])) return false;
+    return true;
+  }
+
  private:
+  using Mat4 = Eigen::Matrix<S, 4, 4, Eigen::RowMajor>;
+
+  // b <- a^-1 b by Gaussian elimination with partial pivoting; false if a is (nearly) singular.
+  static bool solve4(Mat4 a, Vec4& b) {
+    const S scale = a.cwiseAbs().maxCoeff();
+    for (int c = 0; c < 4; ++c) {
+      int p = c;
+      for (int r = c + 1; r < 4; ++r)
+        if (std::fabs(a(r, c)) > std::fabs(a(p, c))) p = r;
+      if (!(std::fabs(a(p, c)) > Tol::pivot * scale)) return false;
+      if (p != c) a.row(p).swap(a.row(c)), std::swap(b(p), b(c));
+      for (int r = c + 1; r < 4; ++r) {
+        const S f = a(r, c) / a(c, c);
+        a.row(r) -= f * a.row(c);
+        b(r) -= f * b(c);
+      }
+    }
+    for (int c = 3; c >= 0; --c) {
+      for (int k = c + 1; k < 4; ++k) b(c) -= a(c, k) * b(k);
+      b(c) /= a(c, c);
+    }
+    return true;
+  }
+
   // Modified Gram-Schmidt with one reorthogonalisation: w-rows = L Q, Q orthonormal rows. Only
   // the rows from factored_ on are (re)computed: an added row is appended, a dropped one
   // invalidates the rows after it.
@@ -298,7 +356,10 @@ class SmallLP {
 
 constexpr int kMaxEnumeratedActive = 8;  // C(8, 4) = 70 bases at most, each a 4 x 4 solve
 
-// s* and its gradients for a chaser and a target. max_iterations bounds each LP (the main one
+// s* and its gradients for a chaser and a target. With basis (in and out), the LP starts from
+// that basis if it is still optimal, and the optimal basis is written back (invalid after a
+// failure); the result is a function of the optimal basis, so it is the same, to the bit, with
+// or without a warm start. max_iterations bounds each LP (the main one
 // and, in the contact-set case, each of the four extent LPs). With contact_point = false the
 // contact-set centre is not searched (no extent LPs): s, z and ds/dr are the same, the witness
 // and ds/dphi are those of the LP's vertex (what the controller's keep-out rows need: they use
@@ -313,7 +374,8 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
                                                const Polytope<Ft, Scalar>& target,
                                                const Pose<Scalar>& pose_t,
                                                int max_iterations = 100,
-                                               bool contact_point = true) {
+                                               bool contact_point = true,
+                                               ScaleFactorBasis* basis = nullptr) {
   using S = Scalar;
   using Vec3 = Eigen::Matrix<S, 3, 1>;
   using Vec4 = Eigen::Matrix<S, 4, 1>;
@@ -332,6 +394,8 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
   const auto& bt = target.offsets();
   const auto& Rc = pose_c.rotation;
   const auto& Rt = pose_t.rotation;
+  const ScaleFactorBasis warm = basis ? *basis : ScaleFactorBasis();  // basis is reset below
+  const int* warm_rows = warm.valid() ? warm.rows : nullptr;
 
   detail::SmallLP<M, S> lp;
   lp.rows = nc + nt;
@@ -354,6 +418,7 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
     const S v = -lp.h(nc + j) / bt(j);
     if (v > s0) s0 = v, j0 = nc + j;
   }
+  if (basis) *basis = ScaleFactorBasis();  // until this call succeeds
   if (j0 < 0) {  // r_c = r_t (the target's gauge vanishes only at its origin)
     res.status = Status::kOptimal;
     res.s = 0;
@@ -361,33 +426,39 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
     res.flags = kScaleCoincident;
     return res;
   }
-  lp.x << 0, 0, 0, s0;
-  lp.set_working(&j0, 1);
   const Vec4 e4(0, 0, 0, 1);
-  Status st = lp.solve(e4, max_iterations);
-  res.iterations = lp.iterations;
-  if (st != Status::kOptimal) {
-    res.status = st;
-    return res;
-  }
-  // A stationary point with fewer than 4 working rows: the contact point is not unique. Move to
-  // a vertex of the optimal face (the multipliers stay those of the working rows; the added rows
-  // carry 0), where the active rows determine the optimal duals.
-  const bool face = lp.k < 4;
-  if (face) {
-    S lam[4];
-    int wk[4];
-    const int k0 = lp.k;
-    for (int i = 0; i < k0; ++i) lam[i] = lp.lambda[i], wk[i] = lp.w[i];
-    if (!lp.to_vertex()) {
+  int optimal[4];
+  if (!(warm_rows && lp.from_basis(warm_rows))) {
+    lp.x << 0, 0, 0, s0;
+    lp.set_working(&j0, 1);
+    const Status st = lp.solve(e4, max_iterations);
+    res.iterations = lp.iterations;
+    if (st != Status::kOptimal) {
+      res.status = st;
+      return res;
+    }
+    // A stationary point with fewer than 4 working rows: the optimum is a face (parallel faces,
+    // the contact point is not unique). Move to a vertex of it (c . d = 0 along the face), where
+    // the active rows determine the optimal duals.
+    if (lp.k < 4 && !lp.to_vertex()) {
       res.status = Status::kNumericalFailure;
       return res;
     }
-    for (int i = 0; i < 4; ++i) {
-      lp.lambda[i] = 0;
-      for (int q = 0; q < k0; ++q)
-        if (lp.w[i] == wk[q]) lp.lambda[i] = lam[q];
+    // The vertex and multipliers from the optimal basis alone, as a warm start computes them:
+    // the same basis gives the same answer to the bit either way (the rows added on a face get
+    // multipliers of rounding size, which the contact-set test below sees as zero).
+    for (int i = 0; i < 4; ++i) optimal[i] = lp.w[i];
+    for (int i = 1; i < 4; ++i)
+      for (int j = i; j > 0 && optimal[j] < optimal[j - 1]; --j) {
+        const int t = optimal[j];
+        optimal[j] = optimal[j - 1], optimal[j - 1] = t;
+      }
+    if (!lp.from_basis(optimal)) {
+      res.status = Status::kNumericalFailure;
+      return res;
     }
+  } else {
+    for (int i = 0; i < 4; ++i) optimal[i] = warm_rows[i];
   }
   lp.refine();
   const Vec4 xs = lp.x;
@@ -468,7 +539,7 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
 
   // Non-unique contact point: centre of P* = {p : [p; s*] feasible} in the plane orthogonal to n.
   Vec3 p = xs.template head<3>();
-  if (contact_point && (face || na > 4 || lmin <= Tol::dual * lmax) && grad.norm() > 0) {
+  if (contact_point && (na > 4 || lmin <= Tol::dual * lmax) && grad.norm() > 0) {
     const Vec3 n = grad.normalized();
     int axis = 0;  // the coordinate axis least aligned with n
     for (int i = 1; i < 3; ++i)
@@ -511,6 +582,8 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
     }
   }
 
+  if (basis)
+    for (int i = 0; i < 4; ++i) basis->rows[i] = optimal[i];
   res.status = Status::kOptimal;
   res.s = sstar;
   res.witness = pose_c.position + p;

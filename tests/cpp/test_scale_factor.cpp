@@ -510,6 +510,43 @@ double time_cubes(int& iters) {
   return times[kBatches / 2];
 }
 
+// Warm starts (ScaleFactorBasis): along a slow random walk of both poses, the warm LP gives the
+// cold one's result to the bit and usually needs no active-set change; any basis is safe (a
+// wrong one is only a slower start).
+void test_warm_start() {
+  check::Random rng(21);
+  const Body c = random_body(rng), t = random_body(rng);
+  Vec3 r = 2 * unit(rng), w = unit(rng);
+  Mat3 Q = random_pose(rng, Vec3::Zero()).rotation;
+  mpc3::ScaleFactorBasis basis, junk;
+  int hits = 0, same = 0, steps = 2000;
+  for (int i = 0; i < steps; ++i) {
+    r += 0.003 * unit(rng);
+    w = (w + 0.01 * unit(rng)).normalized();
+    Q = Q * expmap(0.002 * unit(rng));
+    const Pose pc(Vec3::Zero(), Q), pt(r, expmap(0.3 * w));
+    const Result cold = mpc3::scale_factor(c, pc, t, pt);
+    const Result warm = mpc3::scale_factor(c, pc, t, pt, 100, true, &basis);
+    junk.rows[0] = rng.integer(0, 5), junk.rows[1] = rng.integer(6, 10);
+    junk.rows[2] = rng.integer(11, 15), junk.rows[3] = rng.integer(16, 30);
+    const Result odd = mpc3::scale_factor(c, pc, t, pt, 100, true, &junk);
+    hits += warm.iterations == 0;
+    same += cold.status == mpc3::Status::kOptimal && warm.status == cold.status && warm.s == cold.s &&
+            warm.ds_dr_chaser == cold.ds_dr_chaser && warm.ds_dphi_chaser == cold.ds_dphi_chaser &&
+            warm.z_chaser == cold.z_chaser && warm.z_target == cold.z_target &&
+            odd.s == cold.s && odd.ds_dr_chaser == cold.ds_dr_chaser;
+  }
+  std::printf("warm start along a random walk: %d of %d solved from the previous basis, %d of %d "
+              "identical to the cold solve\n", hits, steps, same, steps);
+  CHECK(same == steps);
+  CHECK(hits > steps * 8 / 10);
+  mpc3::ScaleFactorBasis out_of_range;
+  out_of_range.rows[0] = 0, out_of_range.rows[1] = 1, out_of_range.rows[2] = 2, out_of_range.rows[3] = 99;
+  CHECK(mpc3::scale_factor(c, Pose(), t, Pose(r, Mat3::Identity()), 100, true, &out_of_range).status ==
+        mpc3::Status::kOptimal);
+  CHECK(out_of_range.valid() && out_of_range.rows[3] < 99);  // replaced by the optimal basis
+}
+
 void time_solves() {
   int it6 = 0, it20 = 0;
   const double t6 = time_cubes<6>(it6), t20 = time_cubes<20>(it20);
@@ -530,6 +567,7 @@ int main() {
   test_finite_differences();
   test_degenerate();
   test_no_heap();
+  test_warm_start();
   time_solves();
   return check::summary("test_scale_factor");
 }
