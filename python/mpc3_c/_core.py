@@ -109,6 +109,77 @@ class _StepBuffers:
         self.iterations = ffi.new("int *")
 
 
+class _KeepOutBuffers:
+    """The keep-out arguments of a step (poses, chaser attitude, paths), allocated once by
+    set_keepout with their C pointers, and filled per step without new arrays when they are
+    float64 arrays of the right shapes (the library checks their values)."""
+
+    def __init__(self, ffi: Any, count: int, nodes: int) -> None:
+        self.count, self.nodes = count, nodes
+        self.poses = np.zeros((max(count, 1), 7))
+        self.paths = np.zeros((max(count, 1), nodes, 3))
+        self.attitude = np.array([1.0, 0.0, 0.0, 0.0])
+        self.poses_ptr = ffi.from_buffer("double[]", self.poses, require_writable=True)
+        self.paths_ptr = ffi.from_buffer("double[]", self.paths, require_writable=True)
+        self.attitude_ptr = ffi.from_buffer("double[]", self.attitude, require_writable=True)
+        self.info = ffi.new("mpc3_step_info *")
+        self.null = ffi.NULL
+        self.has_attitude = self.has_paths = False
+
+    def fill_fast(self, poses: Any, attitude: Any, paths: Any) -> bool:
+        """Copy float64 arrays of the right shapes as they are; False (buffers unspecified) for
+        anything else, which then goes through the full checks and load()."""
+        entries = () if poses is None else poses
+        if type(entries) not in (list, tuple) or len(entries) != self.count:
+            return False
+        for i, entry in enumerate(entries):
+            if type(entry) not in (list, tuple) or len(entry) != 2:
+                return False
+            position, quaternion = entry
+            if not (type(position) is np.ndarray and type(quaternion) is np.ndarray and
+                    position.dtype == _F64 and quaternion.dtype == _F64 and
+                    position.shape == (3,) and quaternion.shape == (4,)):
+                return False
+            self.poses[i, :3] = position
+            self.poses[i, 3:] = quaternion
+        if attitude is not None:
+            if not (type(attitude) is np.ndarray and attitude.dtype == _F64 and attitude.shape == (4,)):
+                return False
+            self.attitude[:] = attitude
+        self.has_attitude = attitude is not None
+        self.has_paths = False
+        if paths is not None:
+            if type(paths) not in (list, tuple) or len(paths) != self.count:
+                return False
+            for i, path in enumerate(paths):
+                if path is None:
+                    self.paths[i] = self.poses[i, :3]
+                elif (type(path) is np.ndarray and path.dtype == _F64 and
+                      path.shape == (self.nodes, 3)):
+                    self.paths[i] = path
+                    self.has_paths = True
+                else:
+                    return False
+        return True
+
+    def load(self, poses: Optional[np.ndarray], attitude: Optional[np.ndarray],
+             paths: Optional[np.ndarray]) -> None:
+        """The checked arrays of Controller._keepout_poses and _keepout_paths."""
+        if poses is not None:
+            self.poses[: self.count] = poses.reshape(self.count, 7)
+        self.has_attitude = attitude is not None
+        if attitude is not None:
+            self.attitude[:] = attitude
+        self.has_paths = paths is not None
+        if paths is not None:
+            self.paths[: self.count] = paths
+
+    def pointers(self) -> Tuple[Any, Any, Any]:
+        return (self.attitude_ptr if self.has_attitude else self.null,
+                self.poses_ptr if self.count else self.null,
+                self.paths_ptr if self.has_paths else self.null)
+
+
 def _sizes(getter: Any) -> List[Tuple[int, int]]:
     ffi, _ = _ffi.load()
     a = ffi.new("int[1]")
@@ -321,7 +392,7 @@ class _Mpc(_Handle):
                 rows[i] = state_vector(value, _STATE_NAMES[i], self._q)
 
     def _step(self, position: Any, velocity: Any, target_position: Any, target_velocity: Any,
-              call: Any = None):
+              call: Any = None, check_more: Any = None):
         values = (position, velocity, target_position, target_velocity)
         handle = self._h()
         self._load_states(values)
@@ -334,6 +405,8 @@ class _Mpc(_Handle):
         if code != 0:  # not MPC3_OPTIMAL: argument errors raise, solver failures are returned
             if code == Status.INVALID_DATA:
                 self._states(*values)  # raises, naming the argument, if the state is at fault
+                if check_more is not None:
+                    check_more()  # the same for the keep-out arguments
             status = check_call(code, f"{type(self).__name__}.step")
             return status, io.control.copy(), int(io.iterations[0]), np.full(io.plan.shape, np.nan), math.nan
         code = self._c_plan(handle, io.plan_ptr, io.slack)
@@ -361,6 +434,8 @@ class Controller(_Mpc):
     def __init__(self, n: int, q: int, options: Optional[Options] = None, **kwargs: Any) -> None:
         super().__init__(n, q, options, kwargs)
         self._keepout_obstacles = 0  # obstacles set by set_keepout (while enabled)
+        self._keepout_io: Optional[_KeepOutBuffers] = None
+        self._c_step_keepout = _ffi.lib().mpc3_controller_step_keepout
 
     @property
     def n(self) -> int:
@@ -403,21 +478,25 @@ class Controller(_Mpc):
         vehicle's plan)."""
         if obstacle_poses is None and chaser_attitude is None and obstacle_paths is None:
             return StepResult(*self._step(position, velocity, target_position, target_velocity))
-        poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
-        paths = self._keepout_paths(obstacle_paths, poses)
-        ffi, lib = _ffi.load()
-        info = ffi.new("mpc3_step_info *")
+        ko = self._keepout_io
+        if ko is None or ko.count != self._keepout_obstacles:  # keep-out set disabled, or never
+            ko = self._keepout_io = _KeepOutBuffers(_ffi.load()[0], self._keepout_obstacles, self._size + 1)
+
+        def check() -> None:  # the full checks: they raise, naming the argument
+            poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
+            return poses, attitude, self._keepout_paths(obstacle_paths, poses)
+
+        if not ko.fill_fast(obstacle_poses, chaser_attitude, obstacle_paths):
+            ko.load(*check())
+        attitude_ptr, poses_ptr, paths_ptr = ko.pointers()
+        info = ko.info
+        step_keepout = self._c_step_keepout
 
         def call(handle: Any, p: Any, v: Any, tp: Any, tv: Any, control: Any):
-            code = lib.mpc3_controller_step_keepout(
-                handle, p, v, tp, tv,
-                ffi.NULL if attitude is None else _dbl(ffi, attitude),
-                ffi.NULL if poses is None else _dbl(ffi, poses),
-                ffi.NULL if paths is None else _dbl(ffi, paths), control, info,
-            )
+            code = step_keepout(handle, p, v, tp, tv, attitude_ptr, poses_ptr, paths_ptr, control, info)
             return code, info.iterations
 
-        result = self._step(position, velocity, target_position, target_velocity, call)
+        result = self._step(position, velocity, target_position, target_velocity, call, check)
         return StepResult(*result, int(info.keepout_rows), int(info.keepout_dropped))
 
     # ---- keep-out -------------------------------------------------------------------------
@@ -475,6 +554,7 @@ class Controller(_Mpc):
             "Controller.set_keepout",
         )
         self._keepout_obstacles = len(obstacles) if enabled else 0
+        self._keepout_io = None  # rebuilt for this count on the next keep-out step
 
     def keepout_rows(self) -> List[Dict[str, Any]]:
         """The keep-out rows of the last step: obstacle index, node (0..n), s at that node before

@@ -289,3 +289,33 @@ def test_moving_obstacle_rows_hold_where_it_will_be():
     assert rows > 10 and worst_gap >= -1e-9
     assert min_s >= 1.2
     assert np.linalg.norm(x - goal) < 0.01
+
+
+def test_keepout_step_fast_and_checked_paths_agree():
+    """float64 arrays go to C as they are (the library checks them); lists go through the full
+    checks first. Both give the same step, and a bad value in an array is still named."""
+    a = mpc3_c.Controller(3, 3, **DOCKING)
+    b = mpc3_c.Controller(3, 3, **DOCKING)
+    for c in (a, b):
+        c.set_keepout(CHASER, [OBSTACLE, OBSTACLE])
+    at, other = np.array([0.3, 0.32, 0.0]), np.array([0.5, 0.1, 0.0])
+    path = np.tile(other, (4, 1))
+    x, v, goal = np.zeros(3), np.zeros(3), np.array([0.6, 0.6, 0.0])
+    for _ in range(100):
+        ra = a.step(x, v, goal, obstacle_poses=[(at, IDENTITY), (other, IDENTITY)],
+                    chaser_attitude=IDENTITY, obstacle_paths=[None, path])
+        rb = b.step(list(x), list(v), list(goal), obstacle_poses=[(list(at), [1, 0, 0, 0]), (tuple(other), [1, 0, 0, 0])],
+                    chaser_attitude=[1, 0, 0, 0], obstacle_paths=[None, path.tolist()])
+        assert np.array_equal(ra.alpha, rb.alpha) and ra.keepout_rows == rb.keepout_rows
+        x, v = x + 0.5 * v + 0.125 * ra.control, v + 0.5 * ra.control
+    with pytest.raises(ValueError, match=r"obstacle_poses\[1\] quaternion"):
+        a.step(x, v, goal, obstacle_poses=[(at, IDENTITY), (other, np.array([2.0, 0, 0, 0]))])
+    with pytest.raises(ValueError, match=r"obstacle_paths\[1\]"):
+        a.step(x, v, goal, obstacle_poses=[(at, IDENTITY), (other, IDENTITY)],
+               obstacle_paths=[None, np.full((4, 3), np.nan)])
+    with pytest.raises(ValueError, match="chaser_attitude"):
+        a.step(x, v, goal, obstacle_poses=[(at, IDENTITY), (other, IDENTITY)],
+               chaser_attitude=np.array([0.5, 0.0, 0.0, 0.0]))
+    ra = a.step(x, v, goal, obstacle_poses=[(at, IDENTITY), (other, IDENTITY)])
+    rb = b.step(x, v, goal, obstacle_poses=[(at, IDENTITY), (other, IDENTITY)])
+    assert np.array_equal(ra.alpha, rb.alpha)  # the failed calls changed nothing
