@@ -6,9 +6,14 @@
 //                   3: mpc3::Controller<MPC3_BENCH_N, 3, MPC3_BENCH_SCALAR, N + 1> with keep-out
 //                      against a 20 cm cube on the first leg's straight path (the Teensy image's
 //                      scene: 5 cm chaser cube, s_thr 1.5, active within 0.4 m)
-// The closed loop: a Q-axis double integrator, docking-like soft limits |u| <= 0.01 (softness 0.01),
-// |v| <= 0.02 (softness 0.1), horizon 10 s, Ts 0.5 s, a target change half way, a small
-// deterministic velocity disturbance. Pass 1 steps warm (the default), pass 2 replays the loop with
+//                   4: OSQP's generated C (bench/setup_peers.py) of the sparse discrete MPC with
+//                      MPC3_BENCH_P samples, workspace MPC3_BENCH_OSQP_NAME (double, q = 3)
+//                   5: TinyMPC's generated C++ with MPC3_BENCH_P + 1 knot points (double, q = 3),
+//                      linked with heap_runtime.cpp (counted heap) instead of the malloc trap
+// The closed loop (bench/task.py's task): a Q-axis double integrator, docking-like soft limits
+// |u| <= 0.01 (softness 0.01), |v| <= 0.02 (softness 0.1), Ts 0.5 s, a target change half way, a
+// small deterministic velocity disturbance. Horizon: MPC3_BENCH_HORIZON_P control periods
+// (default 20: 10 s) for the Controller, P periods (P samples of Ts) for the discrete MPCs. Pass 1 steps warm (the default), pass 2 replays the loop with
 // reset() before every step() (cold). step() alone is timed.
 //
 // The clock: SysTick on the processor clock, which QEMU's mps2-an500 runs at 25 MHz; under
@@ -18,6 +23,7 @@
 //
 // Output: one JSON line on the semihosting console, starting with "BENCH ".
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 
@@ -36,6 +42,10 @@
 #define MPC3_STR2(x) #x
 #define MPC3_STR(x) MPC3_STR2(x)
 
+#ifndef MPC3_BENCH_HORIZON_P
+#define MPC3_BENCH_HORIZON_P 20
+#endif
+
 #if MPC3_BENCH_KIND == 1 || MPC3_BENCH_KIND == 3
 #include <mpc3/controller.hpp>
 #elif MPC3_BENCH_KIND == 2
@@ -43,6 +53,17 @@
 #else
 #include <mpc3/options.hpp>
 #include <mpc3/status.hpp>
+#endif
+#if MPC3_BENCH_KIND == 4
+#include "osqp.h"
+#define MPC3_BENCH_CAT2(a, b) a##b
+#define MPC3_BENCH_CAT(a, b) MPC3_BENCH_CAT2(a, b)
+extern "C" OSQPSolver MPC3_BENCH_CAT(MPC3_BENCH_OSQP_NAME, _solver);
+#elif MPC3_BENCH_KIND == 5
+#include <tinympc/tiny_api.hpp>
+#include <tinympc/tiny_data.hpp>
+
+#include "heap_runtime.hpp"
 #endif
 
 extern "C" std::uint32_t __stack_limit__[];
@@ -81,6 +102,80 @@ struct Mpc {
     return c.step(x, v, t, Axes::Zero(), scene);
   }
   void reset() { c.reset(); }
+};
+#elif MPC3_BENCH_KIND == 4
+static_assert(Q == 3, "the OSQP images are generated for q = 3");
+// The sparse discrete MPC of bench/task.py (SparseQp): per axis [x_1, v_1, .., x_P, v_P, u_0, ..,
+// u_{P-1}], then the slack; rows: the dynamics (2 P per axis), then u and v limits, each side a
+// row. Per step: the targets into the linear term, the state into the first dynamics rows.
+struct Mpc {
+  static constexpr int P = MPC3_BENCH_P, kN = 3 * P * Q + 1, kM = 6 * P * Q;
+  struct Result {
+    mpc3::Status status = mpc3::Status::kOptimal;
+    Axes control;
+    int iterations = 0;
+  };
+  OSQPSolver* s = &MPC3_BENCH_CAT(MPC3_BENCH_OSQP_NAME, _solver);
+  OSQPFloat qv[kN] = {}, l[kM] = {}, u[kM] = {}, x0[kN] = {}, y0[kM] = {};
+  mpc3::Status configure(const mpc3::Options<Q, Scalar>&) {
+    for (int a = 0, r = 2 * P * Q; a < Q; ++a)
+      for (int i = 0; i < P; ++i)
+        for (double lim : {0.01, 0.02}) {
+          l[r] = -OSQP_INFTY, u[r] = lim, ++r;
+          l[r] = -lim, u[r] = OSQP_INFTY, ++r;
+        }
+    return mpc3::Status::kOptimal;
+  }
+  Result step(const Axes& x, const Axes& v, const Axes& t) {
+    for (int a = 0; a < Q; ++a) {
+      for (int i = 0; i < P; ++i) qv[a * 3 * P + 2 * i] = -2 * 0.5 * t(a);
+      const int r = a * 2 * P;
+      l[r] = u[r] = x(a) + 0.5 * v(a);
+      l[r + 1] = u[r + 1] = v(a);
+    }
+    osqp_update_data_vec(s, qv, l, u);
+    osqp_solve(s);
+    Result r;
+    for (int a = 0; a < Q; ++a) r.control(a) = s->solution->x[a * 3 * P + 2 * P];
+    r.iterations = int(s->info->iter);
+    r.status = s->info->status_val == OSQP_SOLVED ? mpc3::Status::kOptimal : mpc3::Status::kIterationLimit;
+    return r;
+  }
+  void reset() { osqp_warm_start(s, x0, y0); }
+};
+#elif MPC3_BENCH_KIND == 5
+static_assert(Q == 3, "the TinyMPC images are generated for q = 3");
+struct Mpc {
+  struct Result {
+    mpc3::Status status = mpc3::Status::kOptimal;
+    Axes control;
+    int iterations = 0;
+  };
+  TinySolver* s = &tiny_solver;
+  tinyVector x0;
+  tinyMatrix xref;
+  mpc3::Status configure(const mpc3::Options<Q, Scalar>&) {
+    x0 = tinyVector::Zero(2 * Q);
+    xref = tinyMatrix::Zero(2 * Q, s->work->N);
+    return mpc3::Status::kOptimal;
+  }
+  Result step(const Axes& x, const Axes& v, const Axes& t) {
+    for (int a = 0; a < Q; ++a) x0(2 * a) = x(a), x0(2 * a + 1) = v(a);
+    for (int k = 0; k < xref.cols(); ++k)
+      for (int a = 0; a < Q; ++a) xref(2 * a, k) = t(a);
+    tiny_set_x0(s, x0);
+    tiny_set_x_ref(s, xref);
+    tiny_solve(s);
+    Result r;
+    for (int a = 0; a < Q; ++a) r.control(a) = s->solution->u(a, 0);
+    r.iterations = s->solution->iter;
+    r.status = s->solution->solved == 1 ? mpc3::Status::kOptimal : mpc3::Status::kIterationLimit;
+    return r;
+  }
+  void reset() {
+    TinyWorkspace* w = s->work;
+    for (tinyMatrix* m : {&w->x, &w->u, &w->v, &w->vnew, &w->z, &w->znew, &w->g, &w->y}) m->setZero();
+  }
 };
 #else
 // The baseline: no controller, a PD law with the same interface.
@@ -151,7 +246,11 @@ Scalar disturbance() {  // uniform in [-1e-4, 1e-4], deterministic
 
 mpc3::Options<Q, Scalar> docking() {
   mpc3::Options<Q, Scalar> o;
-  o.horizon = 10;
+#if MPC3_BENCH_KIND == 2
+  o.horizon = Scalar(MPC3_BENCH_P * 0.5);  // P samples of the control period
+#else
+  o.horizon = Scalar(MPC3_BENCH_HORIZON_P * 0.5);
+#endif
   o.u_min.setConstant(Scalar(-0.01)), o.u_max.setConstant(Scalar(0.01)), o.u_softness.setConstant(Scalar(0.01));
   o.v_min.setConstant(Scalar(-0.02)), o.v_max.setConstant(Scalar(0.02)), o.v_softness.setConstant(Scalar(0.1));
   return o;
@@ -161,6 +260,7 @@ struct PassResult {
   int not_optimal = 0;
   long iterations = 0;
   double final_error = 0;
+  double cost = 0, u_excess = 0, v_excess = 0;  // bench/task.py's closed-loop metrics
 };
 
 PassResult run_pass(bool cold, std::uint32_t* ticks) {
@@ -184,9 +284,14 @@ PassResult run_pass(bool cold, std::uint32_t* ticks) {
     pr.iterations += r.iterations;
     if (r.status != mpc3::Status::kOptimal) ++pr.not_optimal;
     const Scalar ts = Scalar(0.5);
+    for (int a = 0; a < Q; ++a) {
+      pr.cost += 0.5 * (double(r.control(a)) * double(r.control(a)) + double(x(a) - target(a)) * double(x(a) - target(a)));
+      pr.u_excess = std::max(pr.u_excess, std::fabs(double(r.control(a))) - 0.01);
+    }
     x += ts * v + Scalar(0.5) * ts * ts * r.control;
     v += ts * r.control;
     for (int a = 0; a < Q; ++a) v(a) += disturbance();
+    for (int a = 0; a < Q; ++a) pr.v_excess = std::max(pr.v_excess, std::fabs(double(v(a))) - 0.02);
     if (k == kSteps / 2)
       for (int a = 0; a < Q; ++a) target(a) = (a % 2 == 0) ? Scalar(0.5) : Scalar(-0.5);
   }
@@ -213,11 +318,21 @@ int main() {
     overhead = std::min(overhead, elapsed(t0, t1));
   }
 
+#if MPC3_BENCH_KIND == 5
+  const unsigned long heap_calls_static = m7_heap::calls;  // TinyMPC's data: static constructors
+#endif
   paint_stack();
   const bool configured = mpc.configure(docking()) == mpc3::Status::kOptimal;
+#if MPC3_BENCH_KIND == 5
+  const std::size_t heap_setup = m7_heap::high_water();
+  const unsigned long heap_calls_setup = m7_heap::calls;
+#endif
   const std::uint32_t stack_configure = stack_used();
   paint_stack();
   const PassResult warm = run_pass(false, warm_ticks);
+#if MPC3_BENCH_KIND == 5
+  const unsigned long heap_calls_warm = m7_heap::calls - heap_calls_setup;
+#endif
   const PassResult cold = run_pass(true, cold_ticks);
   const std::uint32_t stack_step = stack_used();
 
@@ -242,12 +357,20 @@ int main() {
   auto ins = [&](double ticks) { return ticks * ratio; };
 
 #if MPC3_BENCH_KIND == 1
-  std::printf("BENCH {\"kind\":\"controller\",\"n\":%d,\"q\":%d,", MPC3_BENCH_N, Q);
+  std::printf("BENCH {\"kind\":\"controller\",\"n\":%d,\"q\":%d,\"horizon_p\":%d,", MPC3_BENCH_N, Q,
+              MPC3_BENCH_HORIZON_P);
 #elif MPC3_BENCH_KIND == 3
   std::printf("BENCH {\"kind\":\"keepout\",\"n\":%d,\"q\":%d,\"max_keepout_rows\":%d,", MPC3_BENCH_N, Q,
               max_keepout_rows);
 #elif MPC3_BENCH_KIND == 2
   std::printf("BENCH {\"kind\":\"discrete\",\"p\":%d,\"q\":%d,", MPC3_BENCH_P, Q);
+#elif MPC3_BENCH_KIND == 4
+  std::printf("BENCH {\"kind\":\"osqp\",\"p\":%d,\"q\":%d,", MPC3_BENCH_P, Q);
+#elif MPC3_BENCH_KIND == 5
+  std::printf("BENCH {\"kind\":\"tinympc\",\"p\":%d,\"q\":%d,\"heap_setup_bytes\":%u,\"heap_peak_bytes\":%u,"
+              "\"heap_calls_static\":%lu,\"heap_calls_setup\":%lu,\"heap_calls_per_warm_step\":%.1f,",
+              MPC3_BENCH_P, Q, unsigned(heap_setup), unsigned(m7_heap::high_water()), heap_calls_static,
+              heap_calls_setup, double(heap_calls_warm) / kSteps);
 #else
   std::printf("BENCH {\"kind\":\"baseline\",\"q\":%d,", Q);
 #endif
@@ -263,7 +386,12 @@ int main() {
               double(warm_iters) / n_warm, max_iters, double(cold.iterations) / kSteps);
   std::printf("\"not_optimal_warm\":%d,\"not_optimal_cold\":%d,\"final_error_warm\":%.3e,",
               warm.not_optimal, cold.not_optimal, warm.final_error);
-  std::printf("\"stack_configure_bytes\":%u,\"stack_step_bytes\":%u}\n", unsigned(stack_configure),
-              unsigned(stack_step));
+  std::printf("\"stack_configure_bytes\":%u,\"stack_step_bytes\":%u,\"closed_loop_cost\":%.9g,"
+              "\"u_excess\":%.3e,\"v_excess\":%.3e}\n", unsigned(stack_configure), unsigned(stack_step),
+              warm.cost, warm.u_excess, warm.v_excess);
+#if MPC3_BENCH_KIND >= 4
+  return configured ? 0 : 1;  // a peer's failed solves are reported (not_optimal_*), not fatal
+#else
   return configured && warm.not_optimal == 0 ? 0 : 1;
+#endif
 }
