@@ -3,8 +3,8 @@
 #
 #   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
 #   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
-#   make bench  native step time against DAQP (bench/README.md)
-#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7 (bench/m7/README.md)
+#   make bench  mpc3 against its peers on the host, native and Python (bench/README.md; QUICK=1)
+#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7, mpc3 and peers (bench/m7/README.md)
 #   make firmware  the Teensy 4.1 image (.hex), its size report and static checks (firmware/teensy41)
 #   make clean  build trees and caches (make distclean also removes .venv)
 
@@ -50,13 +50,20 @@ test: install cpp-test m7-test py-test
 demo: install
 	cd "$(ROOT)" && "$(VPY)" -m mpc3_c.demo
 
-# Native step time of Controller<3,3> and <8,6> against DAQP in the same run (bench/README.md).
-bench: system
-	"$(ROOT)/bench/run.sh"
+# mpc3 against its peers (DAQP, OSQP, quadprog, TinyMPC from PyPI at benchmark time), native and
+# through Python, in one run (bench/README.md). QUICK=1: fewer points, steps and repetitions.
+bench: install
+	BUILD_DIR="$(BUILD_DIR)/bench" JOBS=$(JOBS) "$(ROOT)/bench/run.sh" $(if $(QUICK),--quick)
 
-# Guest instructions (not cycles) per step and RAM on the emulated Cortex-M7 (bench/m7/README.md).
+# Guest instructions (not cycles) per step and RAM on the emulated Cortex-M7: mpc3, DiscreteMpc,
+# OSQP's and TinyMPC's generated code (bench/m7/README.md). QUICK=1: the peer comparison only.
 bench-m7: system venv
-	BUILD_DIR="$(BUILD_DIR)/m7-bench" JOBS=1 PLOTS=1 "$(ROOT)/bench/m7/run.sh"
+	BUILD_DIR="$(BUILD_DIR)/m7-bench$(if $(QUICK),-quick)" JOBS=1 PLOTS=1 \
+	  $(if $(QUICK),PEERS_M7="10 40 160" TINY_M7="10 40") "$(ROOT)/bench/m7/run.sh" \
+	  $(if $(QUICK),$(BENCH_M7_QUICK))
+
+BENCH_M7_QUICK := -DMPC3_M7_BENCH_CONTROLLERS="3:3:double;3:3:double:10;3:3:double:40;8:6:double" \
+  -DMPC3_M7_BENCH_DISCRETE="10:3:double;40:3:double;80:3:double" -DMPC3_M7_BENCH_KEEPOUT=""
 
 # The Teensy 4.1 image, not run here (firmware/teensy41/README.md): the cross build of the firmware
 # alone, its size report (the link fails when a budget is exceeded), the static checks of the ELF

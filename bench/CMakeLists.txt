@@ -49,6 +49,22 @@ foreach(pt IN LISTS BENCH_HOST_POINTS)
   list(APPEND bench_host_targets bench_host_point_${q}_${p})
   string(APPEND bench_points " X(${q}, ${p})")
 endforeach()
+# mpc3's controllers, one translation unit per q of the points.
+set(bench_qs "")
+foreach(pt IN LISTS BENCH_HOST_POINTS)
+  string(REPLACE ":" ";" f "${pt}")
+  list(GET f 0 q)
+  list(APPEND bench_qs ${q})
+endforeach()
+list(REMOVE_DUPLICATES bench_qs)
+set(bench_qs_x "")
+foreach(q IN LISTS bench_qs)
+  add_library(bench_host_q_${q} OBJECT bench_host_q.cpp)
+  target_compile_definitions(bench_host_q_${q} PRIVATE BENCH_Q=${q})
+  target_sources(bench_host PRIVATE $<TARGET_OBJECTS:bench_host_q_${q}>)
+  list(APPEND bench_host_targets bench_host_q_${q})
+  string(APPEND bench_qs_x " X(${q})")
+endforeach()
 list(APPEND bench_host_targets bench_host)
 foreach(t IN LISTS bench_host_targets)
   target_link_libraries(${t} PRIVATE mpc3::mpc3)
@@ -146,6 +162,7 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_peers.h CONTEN
 #define BENCH_HAVE_TINYMPC ${have_tiny}
 #define BENCH_OSQP_PROBLEMS(X)${osqp_list}
 #define BENCH_POINTS(X)${bench_points}
+#define BENCH_QS(X)${bench_qs_x}
 #define BENCH_TINY_Q ${tiny_q}
 #define BENCH_TINY_P ${tiny_p}
 #define BENCH_DAQP_VERSION \"${BENCH_DAQP_VERSION}\"

@@ -48,6 +48,15 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 namespace bench {
 #define BENCH_DECLARE_POINT(q, p) void point_##q##_##p(Output&, const Params&);
 BENCH_POINTS(BENCH_DECLARE_POINT)
+#define BENCH_DECLARE_Q(q) void add_mpc3_##q(double, std::vector<std::unique_ptr<Contender>>&, DenseQp*);
+BENCH_QS(BENCH_DECLARE_Q)
+void add_mpc3(int q, double horizon, std::vector<std::unique_ptr<Contender>>& cs, DenseQp* icc) {
+#define BENCH_CASE_Q(q_) \
+  if (q == q_) return add_mpc3_##q_(horizon, cs, icc);
+  BENCH_QS(BENCH_CASE_Q)
+  std::fprintf(stderr, "bench_host: q = %d not compiled in\n", q);
+  std::exit(2);
+}
 }  // namespace bench
 
 namespace {

@@ -509,17 +509,29 @@ inline std::vector<Figures> run_point(std::vector<std::unique_ptr<Contender>>& c
 }
 
 // ---- the contenders of a point ---------------------------------------------------------------------
+// mpc3's controllers <3,q> and <8,q> for a horizon, with their ICC QPs as dense QPs (icc[0]: n = 3,
+// icc[1]: n = 8). Defined per q in bench_host_q.cpp (one translation unit per q: the Controller
+// templates are instantiated once, not at every sweep point), dispatched in bench_host.cpp.
+void add_mpc3(int q, double horizon, std::vector<std::unique_ptr<Contender>>& cs, DenseQp* icc);
+template <int Q>
+void add_mpc3_q(double horizon, std::vector<std::unique_ptr<Contender>>& cs, DenseQp* icc) {
+  cs.push_back(std::make_unique<Mpc3Controller<3, Q>>(horizon));
+  cs.push_back(std::make_unique<Mpc3Controller<8, Q>>(horizon));
+  icc[0] = icc_qp<3, Q>(horizon);
+  icc[1] = icc_qp<8, Q>(horizon);
+}
+
 template <int Q, int P>
 std::vector<std::unique_ptr<Contender>> contenders(std::vector<std::string>& missing) {
   std::vector<std::unique_ptr<Contender>> cs;
   const double horizon = P * kTs;
-  cs.push_back(std::make_unique<Mpc3Controller<3, Q>>(horizon));
-  cs.push_back(std::make_unique<Mpc3Controller<8, Q>>(horizon));
+  DenseQp icc[2];
+  add_mpc3(Q, horizon, cs, icc);
   cs.push_back(std::make_unique<Mpc3Discrete<P, Q>>());
 #if BENCH_HAVE_DAQP
   cs.push_back(std::make_unique<Daqp>(condensed_qp(P, Q), "DAQP condensed", "discrete"));
-  cs.push_back(std::make_unique<Daqp>(icc_qp<3, Q>(horizon), "DAQP on mpc3 QP <3," + std::to_string(Q) + ">", "icc"));
-  cs.push_back(std::make_unique<Daqp>(icc_qp<8, Q>(horizon), "DAQP on mpc3 QP <8," + std::to_string(Q) + ">", "icc"));
+  cs.push_back(std::make_unique<Daqp>(icc[0], "DAQP on mpc3 QP <3," + std::to_string(Q) + ">", "icc"));
+  cs.push_back(std::make_unique<Daqp>(icc[1], "DAQP on mpc3 QP <8," + std::to_string(Q) + ">", "icc"));
 #else
   missing.push_back("DAQP (no sources: bench/setup_peers.py did not fetch its sdist)");
 #endif
@@ -532,7 +544,7 @@ std::vector<std::unique_ptr<Contender>> contenders(std::vector<std::string>& mis
       cs.push_back(std::make_unique<OsqpGen>(&nm##_solver, 0, Q, P, DenseQp{}, "OSQP sparse (codegen)", \
                                              "discrete"));                                          \
     } else {                                                                                        \
-      DenseQp d = n_ == 3 ? icc_qp<3, Q>(horizon) : icc_qp<8, Q>(horizon);                          \
+      DenseQp d = icc[n_ == 3 ? 0 : 1];                                                              \
       cs.push_back(std::make_unique<OsqpGen>(&nm##_solver, 1, Q, P, std::move(d),                   \
                                              "OSQP on mpc3 QP <" #n_ "," + std::to_string(Q) + "> (codegen)", "icc")); \
     }                                                                                               \

@@ -1,65 +1,100 @@
 #!/usr/bin/env bash
-# Configure, build and run the step benchmark and the keep-out benchmark (bench/README.md).
+# make bench: mpc3 against its peers on the host, native and through Python (bench/README.md).
 #
-#   bench/run.sh [bench_step arguments...]      e.g. bench/run.sh --quick
+#   bench/run.sh [--quick]
 #
-# Environment:
-#   BUILD_DIR        build tree                              (default: <repo>/build/bench)
-#   DAQP_SOURCE_DIR  DAQP checkout outside the repo          (default: /tmp/daqp-src)
-#   DAQP_MIRROR      bare git mirror of github.com/darnstrom/daqp to check out from
-#                    (default: /work/.mirror/darnstrom+daqp/repo)
-#   DAQP_REF         commit or ref to check out               (default: HEAD of the mirror)
-#   NO_DAQP=1        run without the peer
-#   MPC3_BENCH_NATIVE=ON  compile with -march=native
+# 1. a venv for the benchmark's Python side in $BUILD_DIR/venv with the peers from PyPI (osqp,
+#    daqp, quadprog, tinympc: tinympc pins scipy < 1.12 and so numpy < 2, which is why it is not
+#    the project's .venv); mpc3's own Python package is the project's (python/ and the libmpc3_c.so
+#    that `make install` put into .venv: run `make test` or `make install` first)
+# 2. bench/setup_peers.py: DAQP's C sources from its PyPI sdist, OSQP's and TinyMPC's generated
+#    code, into $BUILD_DIR/peers (never into the repository)
+# 3. bench_host (native) and host_py.py (Python), then report.py: tables, JSON, plots in
+#    $BUILD_DIR/results
+#
+# Environment: BUILD_DIR (default <repo>/build/bench), JOBS (default 2), PYTHON (python3 for the
+# venv), MPC3_BENCH_NATIVE=ON (-march=native), MPC3_LIBRARY (libmpc3_c.so; default: the one in
+# <repo>/.venv).
 set -euo pipefail
-
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build/bench}"
-DAQP_SOURCE_DIR="${DAQP_SOURCE_DIR:-/tmp/daqp-src}"
-DAQP_MIRROR="${DAQP_MIRROR:-/work/.mirror/darnstrom+daqp/repo}"
-DAQP_REF="${DAQP_REF:-HEAD}"
+JOBS="${JOBS:-2}"
+PYTHON="${PYTHON:-python3}"
 NATIVE="${MPC3_BENCH_NATIVE:-OFF}"
-
-daqp_dir=""
-if [[ "${NO_DAQP:-0}" == 1 ]]; then
-  echo "run.sh: NO_DAQP=1: running without the DAQP peer"
-elif [[ -f "$DAQP_SOURCE_DIR/src/daqp.c" && -f "$DAQP_SOURCE_DIR/include/api.h" ]]; then
-  daqp_dir="$DAQP_SOURCE_DIR"
-elif git --git-dir="$DAQP_MIRROR" rev-parse --verify --quiet "$DAQP_REF^{commit}" >/dev/null 2>&1; then
-  case "$DAQP_SOURCE_DIR" in
-    "$ROOT"|"$ROOT"/*) echo "run.sh: DAQP_SOURCE_DIR must be outside the repository" >&2; exit 2 ;;
+QUICK=()
+for a in "$@"; do
+  case "$a" in
+    --quick) QUICK=(--quick) ;;
+    *) echo "usage: bench/run.sh [--quick]" >&2; exit 2 ;;
   esac
-  commit="$(git --git-dir="$DAQP_MIRROR" rev-parse "$DAQP_REF^{commit}")"
-  echo "run.sh: checking out DAQP $commit from $DAQP_MIRROR into $DAQP_SOURCE_DIR"
-  tmp="$(mktemp -d "${DAQP_SOURCE_DIR%/}.tmp.XXXXXX")"
-  git --git-dir="$DAQP_MIRROR" archive "$commit" src include LICENSE | tar -x -C "$tmp"
-  echo "$commit" > "$tmp/DAQP_COMMIT"
-  rm -rf "$DAQP_SOURCE_DIR"
-  mv "$tmp" "$DAQP_SOURCE_DIR"
-  daqp_dir="$DAQP_SOURCE_DIR"
-else
-  echo "run.sh: no DAQP checkout at $DAQP_SOURCE_DIR and no mirror at $DAQP_MIRROR:"
-  echo "run.sh: running WITHOUT the DAQP peer (fetch github:darnstrom/daqp, or set DAQP_SOURCE_DIR)"
+done
+RESULTS="$BUILD_DIR/results"
+mkdir -p "$BUILD_DIR" "$RESULTS"
+
+# ---- 1. the benchmark's venv ---------------------------------------------------------------
+VENV="$BUILD_DIR/venv"
+BPY="$VENV/bin/python"
+PEER_PACKAGES=(numpy scipy cffi matplotlib osqp daqp quadprog tinympc)
+if [[ ! -x "$BPY" ]]; then
+  echo "bench: creating $VENV"
+  "$PYTHON" -m venv "$VENV"
+fi
+missing=()
+for p in "${PEER_PACKAGES[@]}"; do
+  "$BPY" -c "import importlib.metadata as m, sys; m.version(sys.argv[1])" "$p" 2>/dev/null || missing+=("$p")
+done
+if (( ${#missing[@]} )); then
+  echo "bench: installing into $VENV: ${missing[*]}"
+  "$BPY" -m pip install --disable-pip-version-check -q "${PEER_PACKAGES[@]}" || \
+    echo "bench: WARNING: pip could not install all of ${PEER_PACKAGES[*]}: the missing peers are reported"
 fi
 
+# mpc3's Python package: this checkout's python/ with the library `make install` built.
+if [[ -z "${MPC3_LIBRARY:-}" ]]; then
+  MPC3_LIBRARY="$(ls "$ROOT"/.venv/lib/python3*/site-packages/mpc3_c/libmpc3_c.so 2>/dev/null | head -1 || true)"
+fi
+if [[ -z "$MPC3_LIBRARY" || ! -f "$MPC3_LIBRARY" ]]; then
+  echo "bench: no libmpc3_c.so (run 'make install' or 'make test' first, or set MPC3_LIBRARY)" >&2
+  exit 1
+fi
+export MPC3_LIBRARY PYTHONPATH="$ROOT/python${PYTHONPATH:+:$PYTHONPATH}"
+echo "bench: mpc3_c from $ROOT/python with $MPC3_LIBRARY"
+
+# ---- 2. the peers from PyPI --------------------------------------------------------------
+POINTS="1:5 2:5 3:5 4:5 5:5 6:5 3:10 3:20 3:40 3:100 3:200 6:10 6:20 6:40 6:100 6:200"
+[[ ${#QUICK[@]} -gt 0 ]] && POINTS="1:5 3:5 6:5 3:20 3:200 6:20 6:200"
+ICC=()
+for pt in $POINTS; do ICC+=("3:$pt" "8:$pt"); done
+# shellcheck disable=SC2086
+"$BPY" "$ROOT/bench/setup_peers.py" "$BUILD_DIR/peers" --host $POINTS --icc "${ICC[@]}" --tiny 3:20
+
+# ---- 3. build and run ------------------------------------------------------------------------
+HOST_BUILD="$BUILD_DIR/host"
 generator=()
-if command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
-# A cache from another generator cannot be reused.
-if [[ -f "$BUILD_DIR/CMakeCache.txt" ]] && ! grep -q "CMAKE_GENERATOR:INTERNAL=${generator[1]:-Unix Makefiles}\$" \
-     "$BUILD_DIR/CMakeCache.txt"; then
-  rm -rf "$BUILD_DIR"
-fi
-
-cmake -S "$ROOT" -B "$BUILD_DIR" "${generator[@]}" \
-  -DCMAKE_BUILD_TYPE=Release \
+if [[ ! -f "$HOST_BUILD/CMakeCache.txt" ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
+points_cmake="${POINTS// /;}"
+cmake -S "$ROOT" -B "$HOST_BUILD" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
   -DMPC3_BUILD_TESTS=OFF -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=ON \
-  -DMPC3_BENCH_NATIVE="$NATIVE" \
-  -DDAQP_SOURCE_DIR="$daqp_dir" >/dev/null
-cmake --build "$BUILD_DIR" --target bench_step bench_keepout
-if [[ -z "$daqp_dir" ]]; then echo "run.sh: NOTE: DAQP peer disabled for this run"; fi
-"$BUILD_DIR/bench/bench_step" "$@"
-echo
-# The keep-out figures (scale factor against libccd, a step with keep-out rows): --quick only.
-quick=()
-for a in "$@"; do [[ "$a" == --quick ]] && quick=(--quick); done
-"$BUILD_DIR/bench/bench_keepout" "${quick[@]}"
+  -DMPC3_BENCH_NATIVE="$NATIVE" -DBENCH_PEERS_DIR="$BUILD_DIR/peers" \
+  -DBENCH_HOST_POINTS="$points_cmake" >/dev/null
+echo "bench: building bench_host and bench_keepout (-j$JOBS)"
+cmake --build "$HOST_BUILD" --target bench_host bench_keepout -j"$JOBS"
+# OSQP's RAM: the static data of each generated workspace (.data + .bss of its object).
+: >"$RESULTS/osqp_sizes.txt"
+for lib in "$HOST_BUILD"/bench/libbench_osqp_ws_*.a; do
+  [[ -f "$lib" ]] || continue
+  name="$(basename "$lib" .a)"; name="${name#libbench_osqp_ws_}"
+  size -A "$lib" | awk -v n="$name" '$1==".data"||$1==".bss"||$1==".rodata"{s[$1]+=$2} END{print n, s[".data"]+0, s[".bss"]+0, s[".rodata"]+0}' >>"$RESULTS/osqp_sizes.txt"
+done
+
+echo "bench: native (bench_host)"
+"$HOST_BUILD/bench/bench_host" "${QUICK[@]}" --out "$RESULTS/results_native.json" | tee "$RESULTS/native.txt"
+echo "bench: Python (host_py.py)"
+"$BPY" "$ROOT/bench/host_py.py" "${QUICK[@]}" --out "$RESULTS/results_py.json" | tee "$RESULTS/python.txt"
+echo "bench: keep-out (bench_keepout --quick)"
+if [[ -x "$HOST_BUILD/bench/bench_keepout" ]]; then
+  "$HOST_BUILD/bench/bench_keepout" --quick | tee "$RESULTS/keepout.txt"
+else
+  echo "bench: bench_keepout not built (libccd missing)"
+fi
+"$BPY" "$ROOT/bench/report.py" host "$RESULTS" --peers "$BUILD_DIR/peers/manifest.json"

@@ -6,6 +6,7 @@
 # instructions, not cycles.
 #
 #   BUILD_DIR   build tree (default build/m7-bench)       JOBS  build jobs (default 1)
+#   PEERS_M7, TINY_M7  the P of OSQP's and TinyMPC's images   NO_PEERS=1  mpc3 alone
 #   QEMU        qemu-system-arm                           TIMEOUT  per image [s] (default 600)
 #   PLOTS=1     also write PNG plots next to results.json (matplotlib)
 #   extra arguments go to the CMake configure step, e.g.
@@ -16,13 +17,34 @@ BUILD_DIR="${BUILD_DIR:-$ROOT/build/m7-bench}"
 JOBS="${JOBS:-1}"
 QEMU="${QEMU:-qemu-system-arm}"
 TIMEOUT="${TIMEOUT:-600}"
-# report.py needs only the standard library; --plots needs matplotlib (the project venv has it).
+# report.py needs only the standard library; --plots needs matplotlib. The peers' code generators
+# (osqp, tinympc) run in the host benchmark's venv (bench/run.sh makes it; made here if missing).
 if [[ -z "${PYTHON:-}" ]]; then PYTHON=python3; [[ -x "$ROOT/.venv/bin/python" ]] && PYTHON="$ROOT/.venv/bin/python"; fi
+BENCH_VENV="${BENCH_VENV:-$ROOT/build/bench/venv}"
+PEERS_M7="${PEERS_M7:-10 20 40 60 80 120 160}"   # OSQP: samples P of the discrete MPC
+TINY_M7="${TINY_M7:-10 20 40 80 160 320}"          # TinyMPC: P (P + 1 knot points)
+mkdir -p "$BUILD_DIR"
+if [[ "${NO_PEERS:-0}" != 1 ]]; then
+  if [[ ! -x "$BENCH_VENV/bin/python" ]]; then
+    echo "bench-m7: creating $BENCH_VENV for the peers' code generators"
+    python3 -m venv "$BENCH_VENV"
+  fi
+  "$BENCH_VENV/bin/python" -c "import osqp, tinympc, scipy" 2>/dev/null || \
+    "$BENCH_VENV/bin/python" -m pip install --disable-pip-version-check -q numpy scipy osqp daqp tinympc || \
+    echo "bench-m7: WARNING: could not install osqp/tinympc: their images are reported missing" >&2
+  host=(); for p in $PEERS_M7; do host+=("3:$p"); done
+  tiny=(); for p in $TINY_M7; do tiny+=("3:$p"); done
+  "$BENCH_VENV/bin/python" "$ROOT/bench/setup_peers.py" "$BUILD_DIR/peers" --host "${host[@]}" --tiny "${tiny[@]}" || \
+    echo "bench-m7: WARNING: bench/setup_peers.py failed: peer images missing" >&2
+fi
+peers_dir=""
+[[ -f "$BUILD_DIR/peers/peers.cmake" ]] && peers_dir="$BUILD_DIR/peers"
 
 generator=()
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
 cmake -S "$ROOT" -B "$BUILD_DIR" "${generator[@]}" -DCMAKE_TOOLCHAIN_FILE="$ROOT/toolchains/cortex-m7.cmake" \
-  -DCMAKE_BUILD_TYPE=Release -DMPC3_BUILD_TESTS=OFF -DMPC3_BUILD_M7_BENCH=ON -DMPC3_QEMU="$QEMU" "$@" >/dev/null
+  -DCMAKE_BUILD_TYPE=Release -DMPC3_BUILD_TESTS=OFF -DMPC3_BUILD_TEENSY41=OFF -DMPC3_BUILD_M7_BENCH=ON \
+  -DMPC3_QEMU="$QEMU" -DMPC3_M7_BENCH_PEERS_DIR="$peers_dir" "$@" >/dev/null
 # Keep going past an image that does not build (e.g. a size past Eigen's fixed-size limit): it is
 # reported as failed and the others still run.
 keep_going=()
@@ -58,6 +80,8 @@ done <"$images_dir/images.txt"
 
 plots=()
 if [[ "${PLOTS:-0}" == 1 ]]; then plots=(--plots); fi
-"$PYTHON" "$ROOT/bench/m7/report.py" "$images_dir/images.txt" "$raw" "$BUILD_DIR/results.json" "${plots[@]}"
+manifest=()
+[[ -n "$peers_dir" ]] && manifest=(--peers "$peers_dir/manifest.json")
+"$PYTHON" "$ROOT/bench/m7/report.py" "$images_dir/images.txt" "$raw" "$BUILD_DIR/results.json" "${plots[@]}" "${manifest[@]}"
 [[ $build_ok == 1 ]] || failed=1
 exit $failed
