@@ -59,7 +59,7 @@ bench: install
 # OSQP's and TinyMPC's generated code (bench/m7/README.md). QUICK=1: the peer comparison only.
 bench-m7: system venv
 	BUILD_DIR="$(BUILD_DIR)/m7-bench$(if $(QUICK),-quick)" JOBS=1 PLOTS=1 \
-	  $(if $(QUICK),PEERS_M7="10 40 160" TINY_M7="10 40") "$(ROOT)/bench/m7/run.sh" \
+	  $(if $(QUICK),PEERS_M7="10 40 60" TINY_M7="10 40 640") "$(ROOT)/bench/m7/run.sh" \
 	  $(if $(QUICK),$(BENCH_M7_QUICK))
 
 BENCH_M7_QUICK := -DMPC3_M7_BENCH_CONTROLLERS="3:3:double;3:3:double:10;3:3:double:40;8:6:double" \

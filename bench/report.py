@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 
 REF = "mpc3 Controller<3,{q}>"
 
@@ -160,15 +161,24 @@ def ratios_vs_p(pts, q, title, out):
     out.append("\n".join(lines))
 
 
+PLOTTED = ["mpc3 Controller<3,q>", "mpc3 Controller<8,q>", "mpc3 DiscreteMpc", "DAQP condensed",
+           "quadprog condensed", "OSQP sparse", "OSQP sparse (codegen)", "TinyMPC", "TinyMPC (codegen)",
+           "DAQP on mpc3 QP <3,q>", "quadprog on mpc3 QP <3,q>", "OSQP on mpc3 QP <3,q>",
+           "OSQP on mpc3 QP <3,q> (codegen)"]
+
+
+def generic(name):
+    return re.sub(r"<(\d+),\d+>", r"<\1,q>", name)
+
+
 def plot(pts, path, title):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 4, figsize=(20, 4.8))
-    names = sorted({n for v in pts.values() for n in v["contenders"]})
-    style = {}
-    for i, n in enumerate(names):
-        style[n] = dict(marker="os^vD<>ph*"[i % 10], ls="-" if n.startswith("mpc3") else "--")
+    fig, ax = plt.subplots(1, 4, figsize=(20, 5.6))
+    style = {n: dict(marker="os^vD<>ph*Xd+"[i % 13], ls="-" if n.startswith("mpc3 Controller") else "--",
+                     lw=2.2 if n.startswith("mpc3 Controller") else 1.2)
+             for i, n in enumerate(PLOTTED)}
 
     def series(sel, key, xkey):
         out = {}
@@ -176,34 +186,33 @@ def plot(pts, path, title):
             if not sel(q, p):
                 continue
             for n, c in v["contenders"].items():
+                g = generic(n)
                 val = c.get(key)
-                if val is None or (key == "memory_bytes" and val <= 0) or "median_ns" not in c:
+                if g not in style or val is None or (key == "memory_bytes" and val <= 0) or "median_ns" not in c:
                     continue
-                out.setdefault(n, []).append((q if xkey == "q" else p, val))
+                out.setdefault(g, []).append((q if xkey == "q" else p, val))
         return out
 
-    panels = [(lambda q, p: p == 5, "median_ns", "q", "time per step [s], p = 5"),
-              (lambda q, p: p == 5, "memory_bytes", "q", "memory [B], p = 5"),
-              (lambda q, p: q == 6, "median_ns", "p", "time per step [s], q = 6"),
-              (lambda q, p: q == 6, "memory_bytes", "p", "memory [B], q = 6")]
-    for a, (sel, key, xkey, lab) in zip(ax, panels):
+    panels = [(lambda q, p: p == 5, "median_ns", "q", "time per step [s]", "against q, p = 5"),
+              (lambda q, p: p == 5, "memory_bytes", "q", "memory [B]", "against q, p = 5"),
+              (lambda q, p: q == 6, "median_ns", "p", "time per step [s]", "against the horizon, q = 6"),
+              (lambda q, p: q == 6, "memory_bytes", "p", "memory [B]", "against the horizon, q = 6")]
+    handles = {}
+    for a, (sel, key, xkey, lab, ttl) in zip(ax, panels):
         for n, xy in series(sel, key, xkey).items():
             xy.sort()
-            xs = [x for x, _ in xy]
-            ys = [y * (1e-9 if key == "median_ns" else 1) for _, y in xy]
-            generic = n.replace(",6>", ",q>").replace(",3>", ",q>")
-            a.plot(xs, ys, label=generic if len(xs) > 1 else n, **style[n])
-        a.set(xlabel="axes q" if xkey == "q" else "horizon p (control periods of 0.5 s)", ylabel=lab, yscale="log")
+            line, = a.plot([x for x, _ in xy], [y * (1e-9 if key == "median_ns" else 1) for _, y in xy],
+                           label=n, **style[n])
+            handles.setdefault(n, line)
+        a.set(xlabel="axes q" if xkey == "q" else "horizon p (control periods of 0.5 s)", ylabel=lab,
+              yscale="log", title=ttl)
         if xkey == "p":
             a.set_xscale("log")
         a.grid(True, which="both", alpha=0.3)
-    h, l = ax[0].get_legend_handles_labels()
-    h2, l2 = ax[2].get_legend_handles_labels()
-    seen = dict(zip(l, h))
-    seen.update(dict(zip(l2, h2)))
-    fig.legend(list(seen.values()), list(seen.keys()), loc="lower center", ncol=6, fontsize=7)
+    names = [n for n in PLOTTED if n in handles]
+    fig.legend([handles[n] for n in names], names, loc="lower center", ncol=5, fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.12, 1, 0.95))
+    fig.tight_layout(rect=(0, 0.14, 1, 0.95))
     fig.savefig(path, dpi=110)
     return path
 

@@ -20,6 +20,8 @@ set(MPC3_M7_BENCH_KEEPOUT "3:double;3:float;5:double;5:float;8:double;8:float" C
     "Controller<N,3,Scalar,N+1> images with keep-out of the M7 benchmark, as N:scalar")
 set(MPC3_M7_BENCH_STEPS 400 CACHE STRING "Closed-loop steps per pass of the M7 benchmark")
 set(MPC3_M7_BENCH_PEERS_DIR "" CACHE PATH "Output directory of bench/setup_peers.py (empty: no peer images)")
+set(MPC3_M7_BENCH_SIZE_ONLY "320;640" CACHE STRING
+    "P of TinyMPC images that run 4 steps only: their RAM, not their time (a step at P = 320 is ~2e8 instructions)")
 
 set(bench_images "")
 function(mpc3_m7_bench name)
@@ -128,8 +130,12 @@ foreach(entry IN LISTS BENCH_TINYMPC_PROBLEMS)
   target_link_libraries(${img} PRIVATE m7_bench_heap_rt mpc3::mpc3)
   # TinyMPC's sources against the same Eigen as mpc3 (not the copy they ship with)
   target_include_directories(${img} PRIVATE "${dir}" "${dir}/include/Eigen" "${dir}/tinympc")
+  set(steps ${MPC3_M7_BENCH_STEPS})
+  if(p IN_LIST MPC3_M7_BENCH_SIZE_ONLY)
+    set(steps 4)
+  endif()
   target_compile_definitions(${img} PRIVATE MPC3_BENCH_KIND=5 MPC3_BENCH_P=${p} MPC3_BENCH_Q=3
-                             MPC3_BENCH_SCALAR=double MPC3_BENCH_STEPS=${MPC3_M7_BENCH_STEPS})
+                             MPC3_BENCH_SCALAR=double MPC3_BENCH_STEPS=${steps})
   set_source_files_properties("${dir}/src/tiny_data.cpp" "${dir}/tinympc/admm.cpp" "${dir}/tinympc/tiny_api.cpp"
                               "${dir}/tinympc/rho_benchmark.cpp" PROPERTIES COMPILE_OPTIONS -w)
   target_link_options(${img} PRIVATE -Wl,-Map=$<TARGET_FILE_DIR:${img}>/${img}.map)

@@ -333,7 +333,12 @@ int main() {
 #if MPC3_BENCH_KIND == 5
   const unsigned long heap_calls_warm = m7_heap::calls - heap_calls_setup;
 #endif
+#if MPC3_BENCH_KIND >= 4
+  const PassResult cold = warm;  // the peers' images skip the cold pass (half the emulation time)
+  for (int k = 0; k < kSteps; ++k) cold_ticks[k] = 0;
+#else
   const PassResult cold = run_pass(true, cold_ticks);
+#endif
   const std::uint32_t stack_step = stack_used();
 
   // Warm statistics over steps 1.. (step 0 follows configure/reset: it is cold).

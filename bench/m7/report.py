@@ -85,6 +85,8 @@ def peers_table(results):
             fits = "yes" if ram is not None and ram <= TEENSY_RAM else "NO"
             def ratio(a, b):
                 return f"{a / b:,.0f}×" if a and b else "-"
+            if r.get("steps", 400) < 10:
+                name += f" (RAM only: {r['steps']} steps)"
             print(f"| {n} | {name} | {fmt(r['warm_mean_instructions'])} | {fmt(r['warm_worst_instructions'])} | "
                   f"{r['warm_mean_iterations']:.1f} / {r['warm_max_iterations']} | {r.get('not_optimal_warm')} | "
                   f"{fmt(ram)} | {fmt(r.get('heap_peak_bytes', 0))} | {r.get('heap_calls_per_warm_step', 0):,.0f} | "
@@ -159,7 +161,8 @@ def plots(results, outdir):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 4, figsize=(20, 4.5))
     for scalar, ls in (("double", "-"), ("float", "--")):
-        ctl = [r for r in results if r["kind"] == "controller" and r["scalar"] == scalar]
+        ctl = [r for r in results if r["kind"] == "controller" and r["scalar"] == scalar
+               and r.get("horizon_p", 20) == 20]
         for n in sorted({r["n"] for r in ctl}):
             rs = sorted((r for r in ctl if r["n"] == n), key=lambda r: r["q"])
             if len(rs) < 2:
@@ -177,7 +180,8 @@ def plots(results, outdir):
             if rs:
                 ax[2].plot([r["p"] for r in rs], [r.get("ram_total_bytes", 0) / 1024 for r in rs], marker="s",
                            label=f"DiscreteMpc q={q} {scalar}")
-        c = [r for r in results if r["kind"] == "controller" and r["q"] == q and r["scalar"] == "double"]
+        c = [r for r in results if r["kind"] == "controller" and r["q"] == q and r["scalar"] == "double"
+             and r.get("horizon_p", 20) == 20]
         for r in c:
             if r["n"] in (3, 8):
                 ax[2].axhline(r.get("ram_total_bytes", 0) / 1024, ls=":", label=f"Controller<{r['n']},{q}> (any horizon)")

@@ -19,10 +19,9 @@ QEMU="${QEMU:-qemu-system-arm}"
 TIMEOUT="${TIMEOUT:-600}"
 # report.py needs only the standard library; --plots needs matplotlib. The peers' code generators
 # (osqp, tinympc) run in the host benchmark's venv (bench/run.sh makes it; made here if missing).
-if [[ -z "${PYTHON:-}" ]]; then PYTHON=python3; [[ -x "$ROOT/.venv/bin/python" ]] && PYTHON="$ROOT/.venv/bin/python"; fi
 BENCH_VENV="${BENCH_VENV:-$ROOT/build/bench/venv}"
 PEERS_M7="${PEERS_M7:-10 20 40 60 80 120 160}"   # OSQP: samples P of the discrete MPC
-TINY_M7="${TINY_M7:-10 20 40 80 160 320}"          # TinyMPC: P (P + 1 knot points)
+TINY_M7="${TINY_M7:-10 20 40 80 160 320 640}"      # TinyMPC: P (P + 1 knot points; 320, 640: RAM only)
 mkdir -p "$BUILD_DIR"
 if [[ "${NO_PEERS:-0}" != 1 ]]; then
   if [[ ! -x "$BENCH_VENV/bin/python" ]]; then
@@ -30,7 +29,7 @@ if [[ "${NO_PEERS:-0}" != 1 ]]; then
     python3 -m venv "$BENCH_VENV"
   fi
   "$BENCH_VENV/bin/python" -c "import osqp, tinympc, scipy" 2>/dev/null || \
-    "$BENCH_VENV/bin/python" -m pip install --disable-pip-version-check -q numpy scipy osqp daqp tinympc || \
+    "$BENCH_VENV/bin/python" -m pip install --disable-pip-version-check -q numpy scipy cffi matplotlib osqp daqp quadprog tinympc || \
     echo "bench-m7: WARNING: could not install osqp/tinympc: their images are reported missing" >&2
   host=(); for p in $PEERS_M7; do host+=("3:$p"); done
   tiny=(); for p in $TINY_M7; do tiny+=("3:$p"); done
@@ -39,6 +38,12 @@ if [[ "${NO_PEERS:-0}" != 1 ]]; then
 fi
 peers_dir=""
 [[ -f "$BUILD_DIR/peers/peers.cmake" ]] && peers_dir="$BUILD_DIR/peers"
+if [[ -z "${PYTHON:-}" ]]; then
+  PYTHON=python3
+  for p in "$BENCH_VENV/bin/python" "$ROOT/.venv/bin/python"; do
+    if [[ -x "$p" ]] && "$p" -c "import matplotlib" 2>/dev/null; then PYTHON="$p"; break; fi
+  done
+fi
 
 generator=()
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
