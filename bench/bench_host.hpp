@@ -426,6 +426,8 @@ struct Figures {
   double cost = 0, u_excess = 0, v_excess = 0, iter_mean = 0, final_error = 0;
   int iter_max = 0, failures = 0;
   long allocs_per_rep = 0;
+  std::vector<int> iters;  // per step, repetition 1
+  int worst_step = -1, worst_step_iters = 0;
 };
 
 struct Params {
@@ -478,6 +480,7 @@ inline std::vector<Figures> run_point(std::vector<std::unique_ptr<Contender>>& c
         if (rep == 0) {
           if (!ok || !finite) ++fig[i].failures;
           iters[i] += it, fig[i].iter_max = std::max(fig[i].iter_max, it);
+          fig[i].iters.push_back(it);
           for (int a = 0; a < q; ++a) {
             cost[i] += kTs * (kWu * u[a] * u[a] + kWx * (x[a] - xt[a]) * (x[a] - xt[a]));
             umax_seen[i] = std::max(umax_seen[i], std::fabs(u[a]));
@@ -504,6 +507,10 @@ inline std::vector<Figures> run_point(std::vector<std::unique_ptr<Contender>>& c
         fig[i].allocs_per_rep = allocs[i];
       }
     }
+  }
+  for (auto& f : fig) {  // the worst step (of the per-step minima) and its active-set changes
+    f.worst_step = int(std::max_element(f.min_ns.begin(), f.min_ns.end()) - f.min_ns.begin());
+    f.worst_step_iters = f.worst_step < int(f.iters.size()) ? f.iters[size_t(f.worst_step)] : 0;
   }
   return fig;
 }
@@ -600,10 +607,11 @@ struct Output {
                     "%s\n  {\"name\":\"%s\",\"family\":\"%s\",\"qp\":\"%s\",\"median_ns\":%.0f,\"p99_ns\":%.0f,"
                     "\"worst_ns\":%.0f,\"mean_ns\":%.1f,\"iter_mean\":%.3f,\"iter_max\":%d,\"memory_bytes\":%ld,"
                     "\"memory_kind\":\"%s\",\"cost\":%.9g,\"u_excess\":%.3e,\"v_excess\":%.3e,\"failures\":%d,"
-                    "\"allocs_per_loop\":%ld,\"final_error\":%.3e}",
+                    "\"allocs_per_loop\":%ld,\"final_error\":%.3e,\"worst_step\":%d,\"worst_step_iters\":%d}",
                     i ? "," : "", json_escape(f.name).c_str(), f.family.c_str(), f.qp.c_str(), s.median, s.p99,
                     s.worst, s.mean, f.iter_mean, f.iter_max, f.memory_bytes, json_escape(f.memory_kind).c_str(),
-                    f.cost, f.u_excess, f.v_excess, f.failures, f.allocs_per_rep, f.final_error);
+                    f.cost, f.u_excess, f.v_excess, f.failures, f.allocs_per_rep, f.final_error, f.worst_step,
+                    f.worst_step_iters);
       json += buf;
       std::printf("  %-34s %-14s %9.0f %9.0f %10.0f %7.2f %6d %10ld %10.5f %9.1e %9.1e %5d %7ld\n", f.name.c_str(),
                   f.qp.c_str(), s.median, s.p99, s.worst, f.iter_mean, f.iter_max, f.memory_bytes, f.cost,

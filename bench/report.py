@@ -81,6 +81,10 @@ def fmt_b(x):
     return f"{x:,} B"
 
 
+def worst_at(c):
+    return f" (step {c['worst_step']}, {c['worst_step_iters']} it.)" if c.get("worst_step", -1) >= 0 else ""
+
+
 def headline(pts, q, p, title, out):
     """Every contender at (q, p) against mpc3 Controller<3,q> (and ICC peers against their n)."""
     if (q, p) not in pts:
@@ -108,7 +112,7 @@ def headline(pts, q, p, title, out):
         rows.append(dict(name=name, ratio=ratio, wratio=wratio, mratio=mratio, dcost=dcost, median=c["median_ns"]))
         lines.append(
             f"| {name} | {c.get('qp', '')} | {fmt_ns(c['median_ns'])} | {fmt_ns(c['p99_ns'])} | "
-            f"{fmt_ns(c['worst_ns'])} | {ratio:,.1f}× | {wratio:,.1f}× | {c['iter_mean']:.2f} / {c['iter_max']} | "
+            f"{fmt_ns(c['worst_ns'])}{worst_at(c)} | {ratio:,.1f}× | {wratio:,.1f}× | {c['iter_mean']:.2f} / {c['iter_max']} | "
             f"{fmt_b(mem)} | {'-' if mratio is None else f'{mratio:,.1f}×'} | {c['cost']:.4f} | "
             f"{'-' if dcost is None else f'{dcost:+.2f} %'} | {c['u_excess']:.1e} | {c['v_excess']:.1e} | "
             f"{c['failures']} |")

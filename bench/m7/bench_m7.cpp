@@ -198,7 +198,7 @@ struct Mpc {
 Mpc mpc;  // static: in .bss (plus .data), counted by the size difference to the baseline
 std::uint32_t warm_ticks[kSteps], cold_ticks[kSteps];
 int warm_iterations[kSteps];
-int max_keepout_rows = 0;  // over both passes (kind 3)
+[[maybe_unused]] int max_keepout_rows = 0;  // over both passes (kind 3)
 
 // ---- SysTick (24-bit down-counter on the processor clock) ---------------------------------------
 volatile std::uint32_t& reg(std::uintptr_t a) { return *reinterpret_cast<volatile std::uint32_t*>(a); }
