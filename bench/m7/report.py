@@ -190,7 +190,8 @@ def plots(results, outdir):
         if rs:
             ax[2].plot([r["p"] for r in rs], [r.get("ram_total_bytes", 0) / 1024 for r in rs], marker=mk,
                        ls="--", label=f"{label} q=3")
-            ax[3].plot([r["p"] for r in rs], [r["warm_mean_instructions"] for r in rs], marker=mk, ls="--",
+            timed = [r for r in rs if r.get("steps", 400) >= 10]  # not the RAM-only images
+            ax[3].plot([r["p"] for r in timed], [r["warm_mean_instructions"] for r in timed], marker=mk, ls="--",
                        label=f"{label} q=3")
     for q in (3, 6):
         rs = sorted((r for r in results if r["kind"] == "discrete" and r["q"] == q and r["scalar"] == "double"),
