@@ -20,7 +20,7 @@ TIMEOUT="${TIMEOUT:-600}"
 # report.py needs only the standard library; --plots needs matplotlib. The peers' code generators
 # (osqp, tinympc) run in the host benchmark's venv (bench/run.sh makes it; made here if missing).
 BENCH_VENV="${BENCH_VENV:-$ROOT/build/bench/venv}"
-PEERS_M7="${PEERS_M7:-10 20 40 60 80 120 160}"   # OSQP: samples P of the discrete MPC
+PEERS_M7="${PEERS_M7:-10 20 40 50 60 80}"        # OSQP: samples P of the discrete MPC
 TINY_M7="${TINY_M7:-10 20 40 80 160 320 640}"      # TinyMPC: P (P + 1 knot points; 320, 640: RAM only)
 mkdir -p "$BUILD_DIR"
 if [[ "${NO_PEERS:-0}" != 1 ]]; then
