@@ -90,9 +90,19 @@ struct Scenario {
   }
 };
 
+// The control period, where the library's Options have it (the Controller then applies what a
+// zero-order hold over it can deliver, DESIGN.md section 3), as a user with this loop would.
+template <typename O>
+auto set_control_period(O& o, double ts, int) -> decltype(o.control_period = ts, void()) {
+  o.control_period = ts;
+}
+template <typename O>
+void set_control_period(O&, double, long) {}
+
 template <int Q>
 mpc3::Options<Q> task_options(double horizon) {
   mpc3::Options<Q> o;
+  set_control_period(o, kTs, 0);
   o.horizon = horizon;
   o.u_min.setConstant(-kUMax), o.u_max.setConstant(kUMax), o.u_softness.setConstant(kUSoft);
   o.v_min.setConstant(-kVMax), o.v_max.setConstant(kVMax), o.v_softness.setConstant(kVSoft);
@@ -266,8 +276,8 @@ DenseQp icc_qp(double horizon) {
     for (int r = 0; r < nr; ++r)
       d.Lv[size_t(r) * Q + a] = std::isfinite(lo1[r]) && std::isfinite(lo[r]) ? lo1[r] - lo[r] : 0.0;
   }
-  d.U.assign(size_t(Q) * nv, 0.0);  // the start row of each axis is u(t0)
-  const int rb = 2 * N + 3;
+  d.U.assign(size_t(Q) * nv, 0.0);  // row N + 1 of each axis is the applied control
+  const int rb = C::kRowsPerAxis;
   for (int a = 0; a < Q; ++a)
     for (int j = 0; j < nv; ++j) d.U[size_t(a) * nv + j] = d.C[size_t(a * rb + N + 1) * nv + j];
   return d;

@@ -62,8 +62,19 @@ def build(q, p, ns, report_missing):
     """(name -> constructor) for point (q, p); missing peers are recorded in report_missing."""
     horizon = p * task.TS
     makers = []
+    try:
+        import mpc3_c
+        sizes = set(mpc3_c.supported_sizes())
+    except Exception:
+        sizes = set()
+    for n in ns:
+        if sizes and (n, q) not in sizes:
+            report_missing[f"mpc3 Controller<{n},{q}> and the peers on its QP"] = \
+                "not among the C API's compiled sizes"
+    ns = [n for n in ns if (n, q) in sizes or not sizes]
     for n in ns:
         makers.append(("mpc3", lambda n=n: P.Mpc3Controller(n, q, horizon)))
+
     def discrete():
         if P.Mpc3Discrete.available(p, q):
             return P.Mpc3Discrete(p, q)

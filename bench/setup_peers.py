@@ -156,18 +156,18 @@ def main():
     daqp_sources(out, manifest)
     shutil.rmtree(os.path.join(out, "osqp"), ignore_errors=True)
     shutil.rmtree(os.path.join(out, "tinympc"), ignore_errors=True)
-    try:
-        for q, p in parse(a.host, 2):
-            osqp_codegen(out, f"osqp_sparse_q{q}_p{p}", "sparse", q, p, None, manifest)
-        for n, q, p in parse(a.icc, 3):
-            osqp_codegen(out, f"osqp_icc_n{n}_q{q}_p{p}", "icc", q, p, n, manifest)
-    except Exception as e:
-        manifest["missing"]["osqp"] = f"{type(e).__name__}: {e}"
-    try:
-        for q, p in parse(a.tiny, 2):
-            tinympc_codegen(out, f"tiny_q{q}_p{p}", q, p, manifest)
-    except Exception as e:
-        manifest["missing"]["tinympc"] = f"{type(e).__name__}: {e}"
+    # Each problem on its own: one that cannot be generated is recorded, the others still are.
+    jobs = [(f"osqp_sparse_q{q}_p{p}", "osqp", lambda q=q, p=p: osqp_codegen(
+                out, f"osqp_sparse_q{q}_p{p}", "sparse", q, p, None, manifest)) for q, p in parse(a.host, 2)]
+    jobs += [(f"osqp_icc_n{n}_q{q}_p{p}", "osqp", lambda n=n, q=q, p=p: osqp_codegen(
+                out, f"osqp_icc_n{n}_q{q}_p{p}", "icc", q, p, n, manifest)) for n, q, p in parse(a.icc, 3)]
+    jobs += [(f"tiny_q{q}_p{p}", "tinympc", lambda q=q, p=p: tinympc_codegen(
+                out, f"tiny_q{q}_p{p}", q, p, manifest)) for q, p in parse(a.tiny, 2)]
+    for name, peer, job in jobs:
+        try:
+            job()
+        except Exception as e:  # the peer's package missing, or mpc3_c without this size
+            manifest["missing"][name] = f"{peer}: {type(e).__name__}: {e}"
     with open(os.path.join(out, "manifest.json"), "w") as f:
         json.dump(manifest, f, indent=1)
     # CMake view: the DAQP directory, and one list entry per generated problem.

@@ -38,10 +38,20 @@ INF = float("inf")
 
 
 def mpc3_options(horizon: float) -> dict:
-    """Keyword options of mpc3_c.Controller / DiscreteMpc for the task."""
-    return dict(horizon=horizon, u_min=-U_MAX, u_max=U_MAX, u_softness=U_SOFT, v_min=-V_MAX,
-                v_max=V_MAX, v_softness=V_SOFT, slack_weight=RHO, control_weight=WU,
-                position_weight=WX, velocity_weight=WV)
+    """Keyword options of mpc3_c.Controller / DiscreteMpc for the task. Where the library has the
+    option, the control period is given (the Controller then applies what a zero-order hold over
+    it can deliver, DESIGN.md section 3), as a user with this 0.5 s loop would."""
+    o = dict(horizon=horizon, u_min=-U_MAX, u_max=U_MAX, u_softness=U_SOFT, v_min=-V_MAX,
+             v_max=V_MAX, v_softness=V_SOFT, slack_weight=RHO, control_weight=WU,
+             position_weight=WX, velocity_weight=WV)
+    try:
+        import dataclasses
+        import mpc3_c
+        if "control_period" in {f.name for f in dataclasses.fields(mpc3_c.Options)}:
+            o["control_period"] = TS
+    except (ImportError, TypeError):
+        pass
+    return o
 
 
 class Scenario:
@@ -161,9 +171,10 @@ class IccQp:
             self.Fv[:, a] = d2.f - base.f
             lo_v = np.where(np.isfinite(d2.lo), d2.lo - np.where(np.isfinite(base.lo), base.lo, 0), 0)
             self.Lv[:, a] = lo_v
-        # the start row of each axis is the applied control u(t0) = T(-1) alpha / h^2: the row of A
-        # that the library puts after the node rows (IccTranscription::kStartRow = n + 1).
-        rb = 2 * self.n + 3
+        # row n + 1 of each axis is the applied control (u(t0) = T(-1) alpha / h^2, or the mean
+        # over the control period where the library has that option): the row of A that the
+        # library puts after the node rows (IccTranscription's start / applied row).
+        rb = len(base.lo) // q  # rows per axis (the library's layout; the applied row is n + 1)
         self.u_rows = [a * rb + self.n + 1 for a in range(q)]
 
     def f(self, x, v, xt):

@@ -244,8 +244,18 @@ Scalar disturbance() {  // uniform in [-1e-4, 1e-4], deterministic
   return Scalar((double(rng_state >> 8) / double(1u << 24) * 2 - 1) * 1e-4);
 }
 
+// The control period, where the library's Options have it (the Controller then applies what a
+// zero-order hold over it can deliver), as a user with this 0.5 s loop would.
+template <typename O>
+auto set_control_period(O& o, Scalar ts, int) -> decltype(o.control_period = ts, void()) {
+  o.control_period = ts;
+}
+template <typename O>
+void set_control_period(O&, Scalar, long) {}
+
 mpc3::Options<Q, Scalar> docking() {
   mpc3::Options<Q, Scalar> o;
+  set_control_period(o, Scalar(0.5), 0);
 #if MPC3_BENCH_KIND == 2
   o.horizon = Scalar(MPC3_BENCH_P * 0.5);  // P samples of the control period
 #else
