@@ -3,8 +3,8 @@
 #
 #   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
 #   make demo   the Python demo (python -m mpc3_c.demo): PNG plots in out/
-#   make bench  mpc3 against its peers on the host, native and Python (bench/README.md; QUICK=1)
-#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7, mpc3 and peers (bench/m7/README.md)
+#   make bench  native step time against DAQP (bench/README.md)
+#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7 (bench/m7/README.md)
 #   make firmware  the Teensy 4.1 image (.hex), its size report and static checks (firmware/teensy41)
 #   make clean  build trees and caches (make distclean also removes .venv)
 
