@@ -4,8 +4,10 @@
 #   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
 #   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
 #   make montecarlo  the docking application's 500-run Monte Carlo campaign (out/docking/montecarlo)
-#   make bench  native step time against DAQP (bench/README.md)
-#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7 (bench/m7/README.md)
+#   make bench  mpc3 against DAQP, OSQP, quadprog and TinyMPC (from PyPI), native and Python
+#               (docs/benchmarks.md; QUICK=1: fewer points)
+#   make bench-m7  instructions per step and RAM in QEMU's Cortex-M7, mpc3 against DiscreteMpc and
+#               OSQP's and TinyMPC's generated code (bench/m7/README.md; QUICK=1: the peers only)
 #   make firmware  the Teensy 4.1 image (.hex), its size report and static checks (firmware/teensy41)
 #   make build-times  compile time per translation unit of the last builds (COLD=1: a cold build first)
 #   make clean  build trees and caches (make distclean also removes .venv)
