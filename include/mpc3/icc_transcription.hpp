@@ -25,6 +25,30 @@
 
 namespace mpc3 {
 
+namespace detail {
+
+using DynamicRowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// out += scale a' K b for a (s x m), K (s x s), b (s x c): the integral forms of the cost. Set-up
+// code with runtime sizes, so one body serves every order (README, "Build times").
+inline void add_form(const Eigen::Ref<const DynamicRowMajor>& a, const Eigen::Ref<const DynamicRowMajor>& K,
+                     const Eigen::Ref<const DynamicRowMajor>& b, double scale,
+                     Eigen::Ref<DynamicRowMajor> out) {
+  if (scale == 0) return;
+  for (int i = 0; i < a.cols(); ++i)
+    for (int j = 0; j < b.cols(); ++j) {
+      double sum = 0;
+      for (int r = 0; r < K.rows(); ++r) {
+        double kb = 0;
+        for (int c = 0; c < K.cols(); ++c) kb += K(r, c) * b(c, j);
+        sum += a(r, i) * kb;
+      }
+      out(i, j) += scale * sum;
+    }
+}
+
+}  // namespace detail
+
 template <int N>
 struct IccTranscription {
   static constexpr int kCoeffs = N + 1;
@@ -64,19 +88,24 @@ struct IccTranscription {
     const auto& Pv = ops.velocity_series;
     const auto& Px = ops.position_series;
 
-    Eigen::Matrix<double, Ops::kSeries, 3> Cz = Eigen::Matrix<double, Ops::kSeries, 3>::Zero(), Dz = Cz;
+    Eigen::Matrix<double, Ops::kSeries, 3, Eigen::RowMajor> Cz, Dz;
+    Cz.setZero(), Dz.setZero();
     Cz(0, 0) = 1;                 // x(-1) - xt
     Cz(0, 1) = h, Cz(1, 1) = h;   // x'(-1) (tau + 1)
     Dz(0, 1) = h, Dz(0, 2) = -h;  // x'(-1) - x't
 
     Axis p;
-    p.H = 2 * h * (wu * Pu.transpose().lazyProduct(K).lazyProduct(Pu) +
-                   wx * Px.transpose().lazyProduct(K).lazyProduct(Px) +
-                   wv * Pv.transpose().lazyProduct(K).lazyProduct(Pv));
-    p.F = 2 * h * (wx * Px.transpose().lazyProduct(K).lazyProduct(Cz) +
-                   wv * Pv.transpose().lazyProduct(K).lazyProduct(Dz));
-    p.cost0 = h * (wx * Cz.transpose().lazyProduct(K).lazyProduct(Cz) +
-                   wv * Dz.transpose().lazyProduct(K).lazyProduct(Dz));
+    Eigen::Matrix<double, kCoeffs, 3, Eigen::RowMajor> F;
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> c0;
+    p.H.setZero(), F.setZero(), c0.setZero();
+    detail::add_form(Pu, K, Pu, 2 * h * wu, p.H);
+    detail::add_form(Px, K, Px, 2 * h * wx, p.H);
+    detail::add_form(Pv, K, Pv, 2 * h * wv, p.H);
+    detail::add_form(Px, K, Cz, 2 * h * wx, F);
+    detail::add_form(Pv, K, Dz, 2 * h * wv, F);
+    detail::add_form(Cz, K, Cz, h * wx, c0);
+    detail::add_form(Dz, K, Dz, h * wv, c0);
+    p.F = F, p.cost0 = c0;
 
     const double su = phys ? 1 : h * h, sv = phys ? 1 : h;
     const double inf = std::numeric_limits<double>::infinity();
