@@ -423,3 +423,28 @@ def test_unconstrained_plan_is_minus_h_inverse_f():
         pos_T, vel_T, _ = c.evaluate(T)
         np.testing.assert_allclose(vel_T - v, 0.5 * T * w @ ctl_t, rtol=0, atol=1e-12)
         np.testing.assert_allclose(pos_T - x, 0.5 * T * w @ vel_t, rtol=0, atol=1e-12)
+
+
+def test_fig3_sample_mean_agrees_with_the_discrete_mpc():
+    """The paper's Fig. 3 loop (Ts = 0.5 s, p = 5, n = 3): holding the plan's mean over Ts makes
+    MPC^3 apply what the discrete MPC applies (its first sample is the mean over Ts by
+    construction), where the paper's u(t0) overshoots; the closed-loop costs follow."""
+    ts, p, n = 0.5, 5, 3
+
+    def loop(mpc):
+        x, v, cost, first = 1.0, 0.0, 0.0, None
+        for _ in range(40):
+            u = float(mpc.step([x], [v], [0.0]).control[0])
+            first = u if first is None else first
+            cost += ts * (u * u + x * x)
+            x, v = x + ts * v + 0.5 * ts * ts * u, v + ts * u
+        return first, cost
+
+    u_mean, c_mean = loop(mpc3_c.Controller(n, 1, horizon=p * ts, control_period=ts))
+    u_start, c_start = loop(mpc3_c.Controller(n, 1, horizon=p * ts, control_period=ts,
+                                              applied_control="start"))
+    u_disc, c_disc = loop(mpc3_c.DiscreteMpc(p, 1, horizon=p * ts))
+    print(f"Fig. 3 first control: sample mean {u_mean:+.4f}, u(t0) {u_start:+.4f}, discrete "
+          f"{u_disc:+.4f}; costs {c_mean:.4f}, {c_start:.4f}, {c_disc:.4f}")
+    assert abs(u_mean - u_disc) < 0.01 < abs(u_start - u_disc)
+    assert abs(c_mean - c_disc) < 0.01 < abs(c_start - c_disc)
