@@ -46,7 +46,7 @@ def executor(workers: int, dask_address: Optional[str] = None) -> Iterator[Tuple
 def run_campaign(scenario: Scenario, runs: int, seed: int, options: RunOptions, pool: Executor,
                  progress: bool = True, trace_first: bool = True) -> List[RunResult]:
     """Runs 0..runs-1 of ``seed`` on ``pool`` (run 0 with its full trace if ``trace_first``), with
-    a progress bar on stderr."""
+    a progress bar on stderr when that is a terminal (a log gets the summary only)."""
     from tqdm import tqdm
 
     futures = {}
@@ -54,8 +54,8 @@ def run_campaign(scenario: Scenario, runs: int, seed: int, options: RunOptions, 
         opts = dataclasses.replace(options, trace=options.trace or (trace_first and i == 0))
         futures[pool.submit(run, scenario, seed, i, opts)] = i
     results: List[Optional[RunResult]] = [None] * runs
-    with tqdm(total=runs, desc=f"{scenario.name} runs", unit="run", disable=not progress,
-              dynamic_ncols=True) as bar:
+    with tqdm(total=runs, desc=f"{scenario.name} runs", unit="run",
+              disable=None if progress else True, mininterval=0.5, dynamic_ncols=True) as bar:
         for future in as_completed(futures):
             results[futures[future]] = future.result()
             bar.update(1)
