@@ -9,7 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Geometry>  // cross products
+#include <Eigen/Geometry>  // cross products, Quaternion
 #include <cmath>
 #include <limits>
 
@@ -199,10 +199,7 @@ struct Pose {
       p.rotation.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
       return p;
     }
-    w /= n, x /= n, y /= n, z /= n;
-    p.rotation << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y);
+    p.rotation = Eigen::Quaternion<Scalar>(w / n, x / n, y / n, z / n).toRotationMatrix();
     return p;
   }
 
