@@ -1,25 +1,37 @@
 // A dual active-set QP solver (Goldfarb-Idnani family, as in DAQP) with fixed-capacity storage.
 //
 // It solves, in the transformed variable u = R x + R^-T f of a problem whose Hessian H = R'R is
-// factorised once,
-//     min 0.5 |u|^2   s.t.   lo_i <= m_i u <= hi_i    (lo_i = hi_i: an equality row)
-// where the rows m_i come from a Rows provider (below). The working set W holds (row, side) pairs
-// with the Gram matrix E_W E_W' factorised as L D L' (unit lower L, packed). Only the bounds change
-// between solves, so the previous W, its factorisation and its multipliers (which are dual
-// feasible whatever the bounds) are a legal warm start.
+// factorised once, with the shift v = R^-T f kept apart (w = u - v = R x),
+//     min 0.5 |w + v|^2   s.t.   lo_i <= m_i w <= hi_i    (lo_i = hi_i: an equality row)
+// where the rows m_i come from a Rows provider (below) and lo, hi are the problem's own bounds.
+// The working set W holds (row, side) pairs with the Gram matrix E_W E_W' factorised as L D L'
+// (unit lower L, packed). Only v and the bounds change between solves, so the previous W, its
+// factorisation and its multipliers (which are dual feasible whatever the bounds) are a legal
+// warm start.
 //
 // Rows concept (see DenseRows in dense_qp.hpp, BlockRows in block_qp.hpp): Scalar, kMaxRows,
 // kMaxVars, rows(), vars(), and the "effective" rows e(i, side) = side c_i + d_i -- side +1: the
-// row of "m u <= hi"; side -1: minus the row of "m u >= lo" -- through
+// row of "m w <= hi"; side -1: minus the row of "m w >= lo" -- through
 //     dot(i, side, u) = e . u,   axpy(i, side, c, u): u += c e,   inner(i, si, j, sj) = e_i . e_j,
 //     products(u, out): out_i = c_i . u for every row,   shared(i, u) = d_i . u,
+//     magnitudes(u, out): out_i >= sum_j |e_ij u_j| (either side; the rounding scale of a row),
 //     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0.
 // A provider may give the two sides different rows (d_i != 0: a soft row relaxes both bounds
 // with the same slack), so both sides of one row can be in W at once.
 //
 // Failure modes designed against (DESIGN.md section 3): a hard iteration cap, a stall guard, a
-// singular-pivot test with the dual-ray step, a residual check before reporting optimal, and a cold
+// singular-pivot test with the dual-ray step, a certificate before reporting optimal, and a cold
 // start after any failure.
+//
+// The certificate. The iteration computes u = -E_W' lambda and w = u - v, so w carries a rounding
+// error of about eps |v| whatever the size of the solution: with a large v (large state errors)
+// and small bounds a tolerance relative to the transformed bound enforced nothing, and with large
+// multipliers (a nearly infeasible hard set) a tolerance relative to the rounding of u accepted
+// anything. So before kOptimal: one step of refinement of w on the active rows, whose residuals
+// b_W - E_W w are computed from the bounds themselves (no v, no cancellation; at a vertex of W
+// this makes w exact), then every row is checked against its own bounds with a tolerance relative
+// to those bounds plus the rounding of that row's product -- never relative to v or to the
+// multipliers. A solution that cannot be certified is kNumericalFailure, never kOptimal.
 #pragma once
 
 #include <cmath>
@@ -34,8 +46,8 @@ template <typename S>
 struct SolverTolerances;
 template <>
 struct SolverTolerances<double> {
-  static constexpr double feasibility = 1e-10;  // relative to 1 + |bound|
-  static constexpr double pivot = 1e-12;        // relative to |e_j|^2
+  static constexpr double feasibility = 1e-9;   // relative to the row's larger finite bound
+  static constexpr double pivot = 1e-12;       // relative to |e_j|^2
 };
 template <>
 struct SolverTolerances<float> {
@@ -72,17 +84,24 @@ class ActiveSetSolver {
   int iterations() const { return iterations_; }
   int num_active() const { return num_active_; }
 
-  // Solve for the row bounds lo, hi (length rows(); +-infinity allowed, lo <= hi checked by the
-  // caller). On kOptimal, u() is the transformed solution. On any other status W is cleared.
-  Status solve(const Rows& rows, const S* lo, const S* hi) {
+  // Solve for the shift v (length vars(); nullptr: zero) and the row bounds lo, hi (length rows();
+  // +-infinity allowed, finite v and lo <= hi checked by the caller). On kOptimal, w() is the
+  // solution. On any other status W is cleared. Every loop is bounded: at most max_iterations
+  // active-set changes, each O(rows vars).
+  Status solve(const Rows& rows, const S* v, const S* lo, const S* hi) {
     iterations_ = 0;
+    v_ = v;
+    v_norm_ = 0;
+    if (v)
+      for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
     int equalities = 0;
     for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
     if (!working_set_valid(lo, hi, equalities)) reset();
+    for (int k = 0; k < num_active_; ++k) vdot_[k] = shift_of(rows, row_[k], side_[k]);
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
       return fail(Status::kInfeasible);
     bool refactored = false;
-    int degenerate_run = 0, refinements = 0;
+    int degenerate_run = 0, missed = 0;
     const int stall_limit = 2 * kMaxActive + 10;
     for (;;) {
       solve_kkt(lo, hi);
@@ -105,32 +124,21 @@ class ActiveSetSolver {
       primal_from_multipliers(rows);
 
       int add_row = 0, add_side = 0;
-      most_violated(rows, lo, hi, add_row, add_side);
-      if (add_side == 0 && num_active_ > 0 && refinements < 2) {
-        // Apparently optimal: one step of iterative refinement on E_W E_W' lambda = -d_W first.
-        // The normal equations square the conditioning of W; without this the active rows can
-        // be off by ~1e-10 and, with large multipliers, the objective by ~1e-9 relative.
-        ++refinements;
-        refine(rows, lo, hi);
-        bool clamped = false;
-        for (int k = 0; k < num_active_; ++k)
-          if (side_[k] != 0 && lambda_[k] < 0) lambda_[k] = 0, clamped = true;
-        if (clamped) primal_from_multipliers(rows);
-        most_violated(rows, lo, hi, add_row, add_side);
-      }
+      most_violated(rows, lo, hi, noise_, add_row, add_side);
       if (add_side == 0) {
-        if (residual_ok(rows, lo, hi)) return Status::kOptimal;
-        // Ill-conditioned W: iterative refinement of the multipliers on E_W E_W' lambda = -d_W
-        // usually restores the residual; if not, refactorise once from scratch.
-        for (int r = 0; r < 2; ++r) {
-          refine(rows, lo, hi);
-          most_violated(rows, lo, hi, add_row, add_side);
-          if (add_side == 0 && residual_ok(rows, lo, hi)) return Status::kOptimal;
+        // Apparently optimal: certify (refine w on W, then every row against its own bounds).
+        const Verdict c = certify(rows, lo, hi, add_row, add_side);
+        if (c == Verdict::kCertified) return Status::kOptimal;
+        if (c == Verdict::kResidual) {
+          // Ill-conditioned W: refactorise once from scratch and go on; a second time, give up.
+          if (refactored) return fail(Status::kNumericalFailure);
+          refactor(rows);
+          refactored = true;
+          continue;
         }
-        if (refactored) return fail(Status::kNumericalFailure);
-        refactor(rows);
-        refactored = true;
-        continue;
+        // A row the search could not see through the rounding of u is violated: add it, a
+        // bounded number of times (the search may drop it again).
+        if (++missed > kMaxActive) return fail(Status::kNumericalFailure);
       }
       // Add the most violated constraint; while it is linearly dependent on W, take the dual ray
       // step that removes a blocking constraint (or proves infeasibility).
@@ -157,7 +165,8 @@ class ActiveSetSolver {
     }
   }
 
-  const S* u() const { return u_; }
+  // The solution w = R x after kOptimal (certified against the bounds).
+  const S* w() const { return w_; }
 
   // Multiplier of each row in the sign convention of the original rows: > 0 at the upper bound,
   // < 0 at the lower bound (for rows whose two sides differ, the sum of both sides' values).
@@ -168,15 +177,29 @@ class ActiveSetSolver {
 
  private:
   enum : std::uint8_t { kUpper = 1, kLower = 2 };
+  enum class Verdict { kCertified, kViolated, kResidual };
+  static constexpr S eps() { return std::numeric_limits<S>::epsilon(); }
+  // Pivots below this (relative to |e_new|^2) are recomputed as an explicit distance (append).
+  static constexpr S kSuspect = S(1e-6);
+  static constexpr int kMaxPolish = 40;  // refinement passes of the certificate (a bound)
 
   // lo = hi is an equality row unless its two sides differ (a soft row with lo = hi is two
   // inequalities that the slack relaxes).
   static bool is_equality(const Rows& rows, int i, S lo, S hi) {
     return lo == hi && !rows.sides_differ(i);
   }
-  static S tol(S bound) { return SolverTolerances<S>::feasibility * (1 + std::fabs(bound)); }
   static S bound_of(int side, S lo, S hi) { return side < 0 ? -lo : hi; }
   static std::uint8_t flag_of(int side) { return side < 0 ? kLower : kUpper; }
+  // The row's own scale: its larger finite bound (the relative part of every tolerance).
+  static S scale_of(S lo, S hi) {
+    const S a = std::isfinite(lo) ? std::fabs(lo) : S(0), b = std::isfinite(hi) ? std::fabs(hi) : S(0);
+    return a > b ? a : b;
+  }
+  // Rounding of one row product relative to sum_j |e_ij u_j| (a dot product of vars() terms).
+  S rounding(const Rows& rows) const { return S(2) * S(rows.vars() + 2) * eps(); }
+  S shift_of(const Rows& rows, int row, int side) const {
+    return v_ ? rows.dot(row, side == 0 ? 1 : side, v_) : S(0);
+  }
 
   Status fail(Status s) {
     reset();
@@ -208,9 +231,12 @@ class ActiveSetSolver {
         continue;
       }
       // dependent: the ray r satisfies e_i = sum_k -ray_k e_k, so the row's value is fixed by W
-      S implied = 0;
-      for (int k = 0; k < num_active_; ++k) implied -= ray_[k] * hi[row_[k]];
-      if (std::fabs(implied - hi[i]) > tol(hi[i])) return false;
+      S implied = 0, size = std::fabs(hi[i]);
+      for (int k = 0; k < num_active_; ++k) {
+        implied -= ray_[k] * hi[row_[k]];
+        size += std::fabs(ray_[k] * hi[row_[k]]);
+      }
+      if (std::fabs(implied - hi[i]) > SolverTolerances<S>::feasibility * size) return false;
     }
     return true;
   }
@@ -228,11 +254,23 @@ class ActiveSetSolver {
     forward(work_);  // y = L^-1 r
     S pivot = nrm;
     for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
-    if (m >= rows.vars() || !(pivot > SolverTolerances<S>::pivot * nrm)) {
+    const bool full = m >= rows.vars();
+    if (full || !(pivot > kSuspect * nrm)) {
       for (int k = 0; k < m; ++k) ray_[k] = work_[k];
       backward(ray_);  // G^-1 r = L^-T D^-1 y
       for (int k = 0; k < m; ++k) ray_[k] = -ray_[k];
-      return false;
+      // A small pivot is a difference of nearly equal terms whose rounding grows with the
+      // conditioning of W: it let a tenth row into a 9-dimensional span (multipliers 1e16,
+      // a wrong "optimum"). The distance of e_new from span(W) computed as a vector,
+      // |e_new + sum_k ray_k e_k|^2, is accurate to the rounding of that sum; it decides.
+      if (!full) {
+        for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
+        rows.axpy(row, s, 1, u_);
+        for (int k = 0; k < m; ++k) rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray_[k], u_);
+        pivot = 0;
+        for (int j = 0; j < rows.vars(); ++j) pivot += u_[j] * u_[j];
+      }
+      if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) return false;
     }
     if (m > 0)
       for (int k = 0; k < m; ++k) L(m, k) = work_[k] / d_[k];
@@ -240,6 +278,7 @@ class ActiveSetSolver {
     row_[m] = row;
     side_[m] = static_cast<std::int8_t>(side);
     lambda_[m] = 0;
+    vdot_[m] = shift_of(rows, row, side);
     in_set_[row] = static_cast<std::uint8_t>(in_set_[row] | (side == 0 ? (kUpper | kLower) : flag_of(side)));
     num_active_ = m + 1;
     return true;
@@ -269,6 +308,7 @@ class ActiveSetSolver {
       row_[i - 1] = row_[i];
       side_[i - 1] = side_[i];
       lambda_[i - 1] = lambda_[i];
+      vdot_[i - 1] = vdot_[i];
     }
     num_active_ = m - 1;
   }
@@ -297,77 +337,119 @@ class ActiveSetSolver {
     }
   }
 
-  // lambda* = -(E_W E_W')^-1 d_W
+  // lambda* = -(E_W E_W')^-1 d_W, d the bounds of u = w + v: b_k + e_k . v
   void solve_kkt(const S* lo, const S* hi) {
     for (int k = 0; k < num_active_; ++k)
-      lambda_star_[k] = -bound_of(side_[k], lo[row_[k]], hi[row_[k]]);
+      lambda_star_[k] = -(bound_of(side_[k], lo[row_[k]], hi[row_[k]]) + vdot_[k]);
     forward(lambda_star_);
     backward(lambda_star_);
   }
 
-  // One step of iterative refinement: lambda += G^-1 (E u - d), u = -E' lambda.
-  void refine(const Rows& rows, const S* lo, const S* hi) {
-    const int m = num_active_;
-    for (int k = 0; k < m; ++k) {
-      const int s = side_[k] == 0 ? 1 : side_[k];
-      lambda_star_[k] = rows.dot(row_[k], s, u_) - bound_of(s, lo[row_[k]], hi[row_[k]]);
-    }
-    forward(lambda_star_);
-    backward(lambda_star_);
-    for (int k = 0; k < m; ++k) lambda_[k] += lambda_star_[k];
-    primal_from_multipliers(rows);
-  }
-
-  // u = -E_W' lambda, and the rounding noise of that sum, which bounds how well any row can be
-  // checked: with large multipliers (a nearly infeasible hard set) it dominates the tolerance.
+  // u = -E_W' lambda, w = u - v, and the rounding noise of both, which bounds how well the search
+  // can see a row: with large multipliers (a nearly infeasible hard set) or a large v it exceeds
+  // the bounds themselves. It only stops the search; the certificate never uses it.
   void primal_from_multipliers(const Rows& rows) {
-    for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;
-    S sum = 0;
+    const int n = rows.vars();
+    for (int j = 0; j < n; ++j) u_[j] = 0;
+    S sum = v_norm_;
     for (int k = 0; k < num_active_; ++k) {
       rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
       sum += std::fabs(lambda_[k]) / rows.inv_norm(row_[k]);
     }
-    noise_ = 4 * std::numeric_limits<S>::epsilon() * sum;
+    S big = 0;
+    for (int j = 0; j < n; ++j) {
+      w_[j] = v_ ? u_[j] - v_[j] : u_[j];
+      big = std::fmax(big, std::fabs(w_[j]));
+    }
+    noise_ = 4 * eps() * sum + rounding(rows) * big * std::sqrt(S(n));
   }
 
   // The bound outside W violated most in distance (violation / row norm, as DAQP: raw values
-  // would favour rows of large norm); side 0 if none is violated beyond tolerance. Ties: lowest.
-  void most_violated(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
-    // Infinite bounds need no test: the violation is then -inf. With W empty, u = 0 (the common
-    // warm step with nothing active) and the violations are the bounds themselves.
+  // would favour rows of large norm) at w; side 0 if none is violated beyond the row's tolerance
+  // plus extra (scaled by the row norm). Ties: lowest index. A hard row whose other side is in W
+  // is skipped: that side is exactly dependent (-e), and lo <= hi, so it can only look violated
+  // through rounding -- adding it made W singular and let the multipliers diverge.
+  void most_violated(const Rows& rows, const S* lo, const S* hi, S extra, int& row, int& side) {
     S worst = 0;
     side = 0;
-    if (num_active_ == 0) {
-      for (int i = 0; i < rows.rows(); ++i) {
-        if (-hi[i] > tol(hi[i]) && -hi[i] * rows.inv_norm(i) > worst)
-          worst = -hi[i] * rows.inv_norm(i), row = i, side = 1;
-        if (lo[i] > tol(lo[i]) && lo[i] * rows.inv_norm(i) > worst)
-          worst = lo[i] * rows.inv_norm(i), row = i, side = -1;
-      }
-      return;
-    }
-    rows.products(u_, products_);
+    rows.products(w_, products_);
     for (int i = 0; i < rows.rows(); ++i) {
-      const S c = products_[i], d = rows.shared(i, u_);
-      const S up = c + d - hi[i], dn = d - c + lo[i];
-      if (!(in_set_[i] & kUpper) && up > tol(hi[i]) + noise_ && up * rows.inv_norm(i) > worst)
-        worst = up * rows.inv_norm(i), row = i, side = 1;
-      if (!(in_set_[i] & kLower) && dn > tol(lo[i]) + noise_ && dn * rows.inv_norm(i) > worst)
-        worst = dn * rows.inv_norm(i), row = i, side = -1;
+      const std::uint8_t in = in_set_[i];
+      if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
+      const S c = products_[i], d = rows.shared(i, w_), inv = rows.inv_norm(i);
+      const S tol = SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) + extra / inv;
+      const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
+      if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
+      if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
     }
   }
 
-  // Before reporting optimal: finite, W rows hold with equality, multipliers have their signs.
-  bool residual_ok(const Rows& rows, const S* lo, const S* hi) const {
-    for (int j = 0; j < rows.vars(); ++j)
-      if (!std::isfinite(u_[j])) return false;
-    for (int k = 0; k < num_active_; ++k) {
+  // One step of refinement of w on the active rows: E_W dw = b_W - E_W w (the minimum-norm
+  // correction), with lambda updated to keep w + v = -E_W' lambda. The residuals come from the
+  // bounds and w only, so they are as accurate as the data.
+  void polish(const Rows& rows, const S* lo, const S* hi) {
+    const int m = num_active_;
+    for (int k = 0; k < m; ++k) {
       const int s = side_[k] == 0 ? 1 : side_[k];
-      const S b = bound_of(s, lo[row_[k]], hi[row_[k]]);
-      if (std::fabs(rows.dot(row_[k], s, u_) - b) > 100 * tol(b) + noise_) return false;
-      if (side_[k] != 0 && lambda_[k] < 0) return false;
+      lambda_star_[k] = bound_of(s, lo[row_[k]], hi[row_[k]]) - rows.dot(row_[k], s, w_);
     }
-    return true;
+    forward(lambda_star_);
+    backward(lambda_star_);
+    for (int k = 0; k < m; ++k) {
+      rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], lambda_star_[k], w_);
+      lambda_[k] -= lambda_star_[k];
+    }
+  }
+
+  // Before reporting optimal (KKT in the problem's own bounds; stationarity holds by
+  // construction, w + v = -E_W' lambda): w finite, W rows at their bounds, multipliers of the
+  // right sign (up to rounding), every other row within its bounds, each to
+  //     feasibility * (larger finite bound of the row) + rounding of the row's product.
+  // kViolated names the most violated row outside W in (row, side).
+  Verdict certify(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
+    const int n = rows.vars(), m = num_active_;
+    // Each pass shrinks the error of w by about eps cond(E_W E_W'), from eps |v| to the rounding
+    // of w: one pass for ordinary data, up to a few dozen when |v| exceeds the bounds by 1e300.
+    // Stop when W holds or a pass no longer halves the residual.
+    S last = std::numeric_limits<S>::infinity();
+    for (int pass = 0;; ++pass) {
+      polish(rows, lo, hi);
+      for (int j = 0; j < n; ++j)
+        if (!std::isfinite(w_[j])) return Verdict::kResidual;
+      rows.magnitudes(w_, mag_);
+      bool at_bounds = true;
+      S worst = 0;
+      for (int k = 0; k < m; ++k) {
+        const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
+        const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
+        at_bounds = at_bounds && r <= SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) +
+                                          rounding(rows) * mag_[i];
+        worst = std::fmax(worst, r);
+      }
+      if (at_bounds) break;
+      if (!(worst < last / 2) || pass >= kMaxPolish) return Verdict::kResidual;
+      last = worst;
+    }
+    S lmax = 0;
+    for (int k = 0; k < m; ++k) lmax = std::fmax(lmax, std::fabs(lambda_[k]));
+    for (int k = 0; k < m; ++k) {
+      if (side_[k] == 0 || lambda_[k] >= 0) continue;
+      if (-lambda_[k] > 16 * eps() * lmax) return Verdict::kResidual;
+      lambda_[k] = 0;  // zero within rounding (a degenerate row)
+    }
+    S worst = 0;
+    side = 0;
+    rows.products(w_, products_);
+    for (int i = 0; i < rows.rows(); ++i) {
+      const std::uint8_t in = in_set_[i];
+      if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
+      const S tol = SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) + rounding(rows) * mag_[i];
+      const S c = products_[i], d = rows.shared(i, w_);
+      const S up = c + d - hi[i], dn = d - c + lo[i], inv = rows.inv_norm(i);
+      if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
+      if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
+    }
+    return side == 0 ? Verdict::kCertified : Verdict::kViolated;
   }
 
   int max_iterations_ = 1000;
@@ -380,10 +462,15 @@ class ActiveSetSolver {
   S ray_[kMaxActive];
   S work_[kMaxActive];
   S d_[kMaxActive];
+  S vdot_[kMaxActive];  // e_k . v of each member: the shift of its bound in u
   S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
   S u_[kMaxVars];
+  S w_[kMaxVars];
+  const S* v_ = nullptr;  // during solve()
+  S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];
+  S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate)
   std::uint8_t in_set_[kMaxRows];
 };
 

@@ -20,6 +20,7 @@
 
 #include "active_set.hpp"
 #include "cholesky.hpp"
+#include "scaling.hpp"
 
 namespace mpc3 {
 
@@ -65,6 +66,22 @@ class BlockRows {
           g_[a].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
     if constexpr (K > 0)
       for (int j = 0; j < num_coupled_; ++j) out[kBlockRows + j] = coupled_[j].dot(CoupledSeg(u));
+  }
+
+  // Bounds on sum_j |e_ij u_j| from |G_r|_2 <= 1 (|G_r|_1 <= sqrt(NB)): the rounding scale.
+  void magnitudes(const S* u, S* out) const {
+    const S slack = std::fabs(u[kSlack]);
+    S big[Q];
+    for (int a = 0; a < Q; ++a)
+      big[a] = Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB).cwiseAbs().maxCoeff();
+    const S root = std::sqrt(S(NB));
+    for (int a = 0; a < Q; ++a)
+      for (int r = 0; r < RB; ++r) out[a * RB + r] = root * big[a] + std::fabs(soft_[a](r)) * slack;
+    if constexpr (K > 0) {
+      const S b3 = std::fmax(big[0], std::fmax(big[1], big[2])), root3 = std::sqrt(S(3 * NB));
+      for (int j = 0; j < num_coupled_; ++j)
+        out[kBlockRows + j] = root3 * b3 + std::fabs(coupled_soft_[j]) * slack;
+    }
   }
 
   S dot(int i, int side, const S* u) const {
@@ -236,29 +253,40 @@ class BlockQp {
   const ActiveSetSolver<Rows>& solver() const { return solver_; }
 
   // One solve for z (3 x Q: e, v0, vt per axis). On kOptimal, alpha (NB x Q) and slack are written.
+  // Very large z is scaled by a power of two first (scaling.hpp: the QP is homogeneous in z and
+  // the bounds), so that nothing overflows; a solution that does not fit is kNumericalFailure.
   Status solve(const Eigen::Matrix<S, 3, Q>& z, Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+    const int e = power_of_two_exponent(z.cwiseAbs().maxCoeff());
+    const S down = std::ldexp(S(1), -e);
     for (int a = 0; a < Q; ++a) {
-      const Coeffs v = vz_[a].lazyProduct(z.col(a));
-      v_.col(a) = v;
-      const Eigen::Matrix<S, RB, 1> gv = rows_.g_[a].lazyProduct(v);
-      const Eigen::Matrix<S, RB, 1> shift = shift_[a] * z(1, a) + gv;
-      Eigen::Map<Eigen::Matrix<S, RB, 1>>(d_lo_ + a * RB) = lo_[a] + shift;
-      Eigen::Map<Eigen::Matrix<S, RB, 1>>(d_hi_ + a * RB) = hi_[a] + shift;
-    }
-    if constexpr (K > 0)
-      for (int j = 0; j < rows_.num_coupled_; ++j) {  // v_ columns 0..2 are contiguous
-        d_lo_[kBlockRows + j] =
-            coupled_lo_[j] + rows_.coupled_[j].dot(typename Rows::CoupledSeg(v_.data()));
-        d_hi_[kBlockRows + j] = std::numeric_limits<S>::infinity();
+      const Eigen::Matrix<S, 3, 1> za = e == 0 ? z.col(a).eval() : (z.col(a) * down).eval();
+      Eigen::Map<Coeffs>(v_ + a * NB) = vz_[a].lazyProduct(za);
+      const Eigen::Matrix<S, RB, 1> shift = shift_[a] * za(1);
+      if (e == 0) {
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[a] + shift;
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[a] + shift;
+      } else {
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[a] * down + shift;
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[a] * down + shift;
       }
-    const Status s = solver_.solve(rows_, d_lo_, d_hi_);
-    if (s != Status::kOptimal) return s;
-    const S* u = solver_.u();
-    for (int a = 0; a < Q; ++a) {
-      const Coeffs x = Eigen::Map<const Coeffs>(u + a * NB) - v_.col(a);
-      alpha.col(a) = rinv_t_[a].lazyProduct(x);  // alpha = L^-T (u - v)
     }
-    slack = u[Rows::kSlack] / sqrt_rho_;
+    v_[Rows::kSlack] = 0;
+    if constexpr (K > 0)
+      for (int j = 0; j < rows_.num_coupled_; ++j) {
+        b_lo_[kBlockRows + j] = coupled_lo_[j] * down;
+        b_hi_[kBlockRows + j] = std::numeric_limits<S>::infinity();
+      }
+    const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_);
+    if (s != Status::kOptimal) return s;
+    const S* w = solver_.w();
+    const S up = std::ldexp(S(1), e);
+    for (int a = 0; a < Q; ++a)  // alpha = L^-T w
+      alpha.col(a) = rinv_t_[a].lazyProduct(Eigen::Map<const Coeffs>(w + a * NB)) * up;
+    slack = w[Rows::kSlack] * up / sqrt_rho_;
+    if (!alpha.allFinite() || !std::isfinite(slack)) {
+      solver_.reset();
+      return Status::kNumericalFailure;
+    }
     return s;
   }
 
@@ -267,8 +295,8 @@ class BlockQp {
   Eigen::Matrix<S, NB, NB, Eigen::RowMajor> rinv_t_[Q];
   Eigen::Matrix<S, NB, 3> vz_[Q];
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
-  Eigen::Matrix<S, NB, Q> v_;
-  S d_lo_[kRows], d_hi_[kRows];
+  S v_[kVars];                   // L^-1 F z per axis, then the slack's 0
+  S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
   Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;

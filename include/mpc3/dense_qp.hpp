@@ -8,6 +8,7 @@
 
 #include "active_set.hpp"
 #include "cholesky.hpp"
+#include "scaling.hpp"
 
 namespace mpc3 {
 
@@ -36,6 +37,14 @@ class DenseRows {
   S shared(int, const S*) const { return 0; }
   void products(const S* u, S* out) const {
     for (int i = 0; i < rows_; ++i) out[i] = dot(i, 1, u);
+  }
+  void magnitudes(const S* u, S* out) const {
+    for (int i = 0; i < rows_; ++i) {
+      const S* r = row(i);
+      S s = 0;
+      for (int j = 0; j < vars_; ++j) s += std::fabs(r[j] * u[j]);
+      out[i] = s;
+    }
   }
 
   bool sides_differ(int) const { return false; }
@@ -110,28 +119,49 @@ class DenseQp {
 
   // x (vars) and, if not null, multipliers lambda (rows): H x + f + A'lambda = 0, lambda_i > 0 at
   // an upper bound and < 0 at a lower one. Bad bounds (NaN, lo > hi, lo = +inf, hi = -inf) or a
-  // non-finite f give kInvalidData and change nothing.
+  // non-finite f give kInvalidData and change nothing. kOptimal only for a solution certified
+  // against the bounds (active_set.hpp); a solution that overflows is kNumericalFailure.
   Status solve(const S* f, const S* lo, const S* hi, S* x, S* lambda = nullptr) {
     if (vars_ == 0 || !f || !x || (rows_ > 0 && (!lo || !hi))) return Status::kInvalidData;
-    for (int j = 0; j < vars_; ++j)
+    S big = 0;
+    for (int j = 0; j < vars_; ++j) {
       if (!std::isfinite(f[j])) return Status::kInvalidData;
-    for (int i = 0; i < rows_; ++i)
+      big = std::fmax(big, std::fabs(f[j]));
+    }
+    for (int i = 0; i < rows_; ++i) {
       if (std::isnan(lo[i]) || std::isnan(hi[i]) || lo[i] > hi[i] || lo[i] == inf() ||
           hi[i] == -inf())
         return Status::kInvalidData;
-    for (int j = 0; j < vars_; ++j) v_[j] = f[j];
-    lower_solve(l_, vars_, MaxVars, v_);  // v = L^-1 f
-    for (int i = 0; i < rows_; ++i) {     // d = b + M v
-      const S mv = rows_m_.dot(i, 1, v_);
-      lo_[i] = lo[i] + mv;
-      hi_[i] = hi[i] + mv;
+      if (std::isfinite(lo[i])) big = std::fmax(big, std::fabs(lo[i]));
+      if (std::isfinite(hi[i])) big = std::fmax(big, std::fabs(hi[i]));
     }
-    const Status s = solver_.solve(rows_m_, lo_, hi_);
+    // The problem is homogeneous in (f, bounds): very large data is scaled by a power of two
+    // (exact) so that L^-1 f and the multipliers cannot overflow.
+    const int e = power_of_two_exponent(big);
+    const S down = std::ldexp(S(1), -e);
+    for (int j = 0; j < vars_; ++j) v_[j] = f[j] * down;
+    lower_solve(l_, vars_, MaxVars, v_);  // v = L^-1 f
+    const S *blo = lo, *bhi = hi;
+    if (e != 0) {
+      for (int i = 0; i < rows_; ++i) lo_[i] = lo[i] * down, hi_[i] = hi[i] * down;
+      blo = lo_, bhi = hi_;
+    }
+    const Status s = solver_.solve(rows_m_, v_, blo, bhi);
     if (s != Status::kOptimal) return s;
-    const S* u = solver_.u();
-    for (int j = 0; j < vars_; ++j) x[j] = u[j] - v_[j];
-    lower_transpose_solve(l_, vars_, MaxVars, x);  // x = L^-T (u - v)
-    if (lambda) solver_.multipliers(rows_, lambda);
+    const S* w = solver_.w();
+    const S up = std::ldexp(S(1), e);
+    for (int j = 0; j < vars_; ++j) work_x_[j] = w[j];
+    lower_transpose_solve(l_, vars_, MaxVars, work_x_);  // x = L^-T w
+    for (int j = 0; j < vars_; ++j)
+      if (!std::isfinite(work_x_[j] * up)) {
+        solver_.reset();
+        return Status::kNumericalFailure;
+      }
+    for (int j = 0; j < vars_; ++j) x[j] = work_x_[j] * up;
+    if (lambda) {
+      solver_.multipliers(rows_, lambda);
+      for (int i = 0; i < rows_; ++i) lambda[i] *= up;
+    }
     return s;
   }
 
@@ -143,6 +173,7 @@ class DenseQp {
   S l_[MaxVars * MaxVars];
   S work_l_[MaxVars * MaxVars];
   S v_[MaxVars];
+  S work_x_[MaxVars];
   S lo_[MaxRows > 0 ? MaxRows : 1], hi_[MaxRows > 0 ? MaxRows : 1];
   DenseRows<MaxVars, MaxRows, S> rows_m_;
   ActiveSetSolver<DenseRows<MaxVars, MaxRows, S>> solver_;

@@ -1,0 +1,26 @@
+// Power-of-two scaling of a step's data. The transformed QP of active_set.hpp is homogeneous in
+// its data (the linear term and the bounds): scaling both by 2^-e scales the solution and the
+// multipliers by 2^-e, exactly (a power of two changes no rounding, short of underflow). Data
+// beyond kLarge is brought to about 1 so that nothing derived from it (R^-T f, the multipliers,
+// the row products) overflows; data of ordinary size is left alone (e = 0).
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace mpc3 {
+
+// 2^(max_exponent / 4): about 1e77 in double, 4e9 in float.
+template <typename S>
+constexpr S kLarge = S(1) * S(std::numeric_limits<S>::max_exponent == 1024 ? 1.157920892373162e77
+                                                                              : 4294967296.0);
+
+// e with big = m 2^e, m in [0.5, 1), if big > kLarge; 0 otherwise (also for NaN and inf).
+template <typename S>
+int power_of_two_exponent(S big) {
+  int e = 0;
+  if (big > kLarge<S> && big <= std::numeric_limits<S>::max()) std::frexp(big, &e);
+  return e;
+}
+
+}  // namespace mpc3
