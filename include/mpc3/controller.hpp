@@ -7,8 +7,9 @@
 //   c.plan().position(t);                       // the planned trajectory, t in [0, dt]
 //
 // step() does no allocation and no set-up work: it maps the state to the linear term and bounds,
-// solves, and recovers the plan. A call with invalid data changes nothing; a solver failure returns
-// zero control, keeps the previous plan, and forgets the warm start.
+// solves, and recovers the plan. A call with invalid data changes nothing and returns zero; a
+// solver failure keeps the previous plan, forgets the warm start, and returns the fallback
+// control (Options::fallback: zero, or the previous plan continued).
 //
 // Keep-out (keepout.hpp): Controller<N, Q, Scalar, K> with K > 0 rows of capacity (Q >= 3, axes
 // 0..2 are the position), set_keepout() with enabled options, and step(..., scene).
@@ -23,15 +24,25 @@
 
 namespace mpc3 {
 
+// Where a step's control comes from.
+enum class ControlSource : int {
+  kPlan = 0,          // this step's plan
+  kPreviousPlan = 1,  // a solver failure: the last successful plan continued (Fallback)
+  kZero = 2,          // a failure (or invalid data) with zero control
+};
+
 template <typename Scalar, int Q>
 struct StepResult {
   Status status = Status::kInvalidData;
   // The control to hold until the next step (physical): u(t0), or the plan's mean over the
-  // control period (Options::applied_control). Zero on a failure.
+  // control period (Options::applied_control). On a solver failure the fallback control
+  // (Options::fallback); zero for invalid data.
   Eigen::Matrix<Scalar, Q, 1> control = Eigen::Matrix<Scalar, Q, 1>::Zero();
   int iterations = 0;       // active-set changes, all solves of the step together
   int keepout_rows = 0;     // keep-out rows in the final solve
   int keepout_dropped = 0;  // nodes that wanted a keep-out row but found the capacity full
+  ControlSource source = ControlSource::kZero;  // where control comes from
+  int plan_age = 0;  // failed steps since the last successful plan (0: this step's own plan)
 };
 
 template <int N, int Q, typename Scalar = double, int K = 0>
@@ -73,6 +84,7 @@ class Controller {
     options_ = o;
     plan_ = Plan<N, Q, Scalar>();
     plan_.half_horizon = o.horizon / 2;
+    plan_age_ = 0;
     return Status::kOptimal;
   }
 
@@ -86,7 +98,7 @@ class Controller {
                                options_.warm_start, z, alpha, slack);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
-    if (r.status == Status::kOptimal) commit(alpha, slack, position, velocity, z, r);
+    finish(alpha, slack, position, velocity, z, r);
     return r;
   }
 
@@ -127,7 +139,7 @@ class Controller {
       r.iterations += qp_.solver().iterations();
     }
     r.keepout_rows = qp_.num_coupled();
-    if (r.status == Status::kOptimal) commit(p.alpha, p.slack, position, velocity, z, r);
+    finish(p.alpha, p.slack, position, velocity, z, r);
     return r;
   }
 
@@ -185,15 +197,38 @@ class Controller {
   using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar, K>;
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
 
-  void commit(const Eigen::Matrix<Scalar, kCoeffs, Q>& alpha, Scalar slack, const Axes& position,
+  // The end of a step that got past the argument checks: an optimal plan with a finite control
+  // becomes the plan; anything else is a failure with the fallback control.
+  void finish(const Eigen::Matrix<Scalar, kCoeffs, Q>& alpha, Scalar slack, const Axes& position,
               const Axes& velocity, const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
-    plan_.alpha = alpha;
-    plan_.slack = slack;
-    plan_.x0 = position;
-    plan_.v0 = velocity;
-    plan_.valid = true;
-    z_ = z;
-    for (int a = 0; a < Q; ++a) r.control(a) = applied_.dot(plan_.alpha.col(a));
+    if (r.status == Status::kOptimal) {
+      for (int a = 0; a < Q; ++a) r.control(a) = applied_.dot(alpha.col(a));
+      if (r.control.allFinite()) {
+        plan_.alpha = alpha;
+        plan_.slack = slack;
+        plan_.x0 = position;
+        plan_.v0 = velocity;
+        plan_.valid = true;
+        z_ = z;
+        plan_age_ = 0;
+        r.source = ControlSource::kPlan;
+        return;
+      }
+      r.status = Status::kNumericalFailure;  // the plan overflowed in the applied control
+      qp_.solver().reset();
+    }
+    // Fallback: k = plan_age_ steps of Ts after the plan was made.
+    if (plan_age_ < std::numeric_limits<int>::max()) ++plan_age_;
+    r.plan_age = plan_age_;
+    r.control.setZero();
+    r.source = ControlSource::kZero;
+    const Scalar ts = options_.control_period, t = Scalar(plan_age_) * ts;
+    if (options_.fallback != Fallback::kPreviousPlan || !plan_.valid || !(t + ts <= options_.horizon))
+      return;
+    const Axes u = options_.sample_mean() ? ((plan_.velocity(t + ts) - plan_.velocity(t)) / ts).eval()
+                                          : plan_.control(t);
+    r.control = u.cwiseMax(options_.u_min).cwiseMin(options_.u_max);
+    r.source = ControlSource::kPreviousPlan;
   }
 
   // Offers every node of plan p with s < s_thr against an obstacle within the activation radius,
@@ -268,6 +303,7 @@ class Controller {
   Qp qp_;
   Opts options_;
   Plan<N, Q, Scalar> plan_;
+  int plan_age_ = 0;  // failed steps since plan_ was made
   Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
   // Keep-out only (a single unused entry without keep-out rows).
   Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), 1> nodes_;

@@ -64,6 +64,7 @@ class DiscreteMpc {
     slack_ = slack;
     has_plan_ = true;
     r.control = u.row(0).transpose();
+    r.source = ControlSource::kPlan;
     return r;
   }
 

@@ -27,6 +27,16 @@ enum class AppliedControl : int {
                     // of Ts can deliver (needs control_period > 0; with 0 it is u(t0))
 };
 
+// The control a step returns when the solver fails (infeasible, iteration limit, stalled,
+// numerical failure). Controller only (the discrete baseline always returns zero).
+enum class Fallback : int {
+  kZero = 0,          // zero control
+  kPreviousPlan = 1,  // the last successful plan continued: k failed steps after it was made,
+                      // its control (as applied_control) over [k Ts, (k + 1) Ts], clamped to
+                      // [u_min, u_max]; zero once (k + 1) Ts passes the horizon. Needs
+                      // control_period > 0 (the plan is shifted by Ts a step).
+};
+
 template <int Q, typename Scalar = double>
 struct Options {
   using Axes = Eigen::Matrix<Scalar, Q, 1>;
@@ -46,6 +56,7 @@ struct Options {
   ConstraintPoints constraint_points = ConstraintPoints::kNodesAndStart;
   Scalar control_period = 0;                // Ts [s], 0 <= Ts <= horizon; 0: unknown (u(t0))
   AppliedControl applied_control = AppliedControl::kSampleMean;
+  Fallback fallback = Fallback::kZero;
   bool warm_start = true;
   int max_iterations = 1000;
 
@@ -79,8 +90,11 @@ struct Options {
       if (!limit_ok(u_min(a), u_max(a)) || !limit_ok(v_min(a), v_max(a))) return false;
     }
     const int qd = static_cast<int>(quadrature), un = static_cast<int>(units),
-              cp = static_cast<int>(constraint_points), ac = static_cast<int>(applied_control);
-    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1 && ac >= 0 && ac <= 1;
+              cp = static_cast<int>(constraint_points), ac = static_cast<int>(applied_control),
+              fb = static_cast<int>(fallback);
+    if (fb == 1 && !(control_period > 0)) return false;  // a plan is shifted by Ts a step
+    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1 && ac >= 0 && ac <= 1 &&
+           fb >= 0 && fb <= 1;
   }
 
   static bool limit_ok(Scalar lo, Scalar hi) {

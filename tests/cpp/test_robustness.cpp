@@ -1,0 +1,280 @@
+// Worst inputs (docs/robustness.md): never a wrong optimum. Large finite state errors against small
+// hard limits (the magnitude sweep 1e-12 ... 1e300), a nearly infeasible hard set whose multipliers
+// diverge (it was reported optimal with the limit broken tenfold), the fallback control after a
+// solver failure, and invalid options.
+#include <mpc3/controller.hpp>
+
+#include <limits>
+
+#include "check.hpp"
+#include "random.hpp"
+
+namespace {
+
+const double inf = std::numeric_limits<double>::infinity();
+
+// Worst violation of the hard limits of options o by the controller's last plan, relative to
+// the limit, at its constraint points: the nodes (u and v), t0 (u, kNodesAndStart), t0 + Ts (v).
+template <int N, int Q>
+double hard_violation(const mpc3::Controller<N, Q>& c, const mpc3::Options<Q>& o,
+                      const typename mpc3::Controller<N, Q>::Result& r) {
+  const mpc3::ChebyshevOperators<N, double> ops;
+  const auto& p = c.plan();
+  const double h = o.horizon / 2;
+  double worst = -inf;
+  auto excess = [&](double value, double lo, double hi) {
+    const double scale = std::fmax(std::isfinite(lo) ? std::fabs(lo) : 0, std::isfinite(hi) ? std::fabs(hi) : 0);
+    return std::fmax(value - hi, lo - value) / scale;
+  };
+  for (int a = 0; a < Q; ++a) {
+    const bool hard_u = o.u_softness(a) == 0, hard_v = o.v_softness(a) == 0;
+    for (int k = 0; k <= N; ++k) {
+      const double t = h * (ops.nodes(k) + 1);
+      if (hard_u) worst = std::fmax(worst, excess(p.control(t)(a), o.u_min(a), o.u_max(a)));
+      if (hard_v) worst = std::fmax(worst, excess(p.velocity(t)(a), o.v_min(a), o.v_max(a)));
+    }
+    if (o.constraint_points == mpc3::ConstraintPoints::kNodesAndStart) {
+      if (hard_u) worst = std::fmax(worst, excess(r.control(a), o.u_min(a), o.u_max(a)));
+      if (hard_v && o.control_period > 0)
+        worst = std::fmax(worst, excess(p.velocity(o.control_period)(a), o.v_min(a), o.v_max(a)));
+    }
+  }
+  return worst;
+}
+
+// The lead's report: Controller<8, 1>, horizon 10, Ts = 1, u(t0) applied, hard |u| <= 0.3,
+// |v| <= 0.5, from x = 0.6964, v = -0.6775 (1.35 times the speed limit: it cannot be met by the
+// first node, 0.076 s away; HiGHS's Phase-1 LP puts the least possible worst violation at 0.144).
+// Cold or warm it came back kOptimal with u(t0) = 3.05 after 12 iterations: a tenth hard row was
+// let into the 9-dimensional span of the others (pivot 6e-11), the multipliers reached 1e16 and
+// the rounding-noise tolerance accepted anything.
+void nearly_infeasible_hard_set() {
+  static mpc3::Controller<8, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 10;
+  o.control_period = 1;
+  o.applied_control = mpc3::AppliedControl::kStart;
+  o.u_min(0) = -0.3, o.u_max(0) = 0.3, o.v_min(0) = -0.5, o.v_max(0) = 0.5;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Matrix<double, 1, 1> x(0.69640234738544338), v(-0.6775004787986032), t(0.0);
+  for (int k = 0; k < 3; ++k) {  // cold each time (a failure forgets the warm start)
+    const auto r = c.step(x, v, t);
+    if (!CHECK(r.status == mpc3::Status::kInfeasible))
+      std::printf("    step %d: %s, u = %g\n", k, mpc3::status_name(r.status), r.control(0));
+    CHECK(r.control(0) == 0 && r.source == mpc3::ControlSource::kZero);
+  }
+  // Warm, from the zero-order-hold loop that led there: every step is optimal within the
+  // limits or a failure, never a limit broken.
+  Eigen::Matrix<double, 1, 1> xs(5.0), vs(0.0);
+  int failures = 0;
+  for (int k = 0; k < 60; ++k) {
+    const auto r = c.step(xs, vs, t);
+    if (r.status == mpc3::Status::kOptimal) CHECK(hard_violation(c, o, r) <= 1e-9);
+    else ++failures;
+    xs(0) += vs(0) + 0.5 * r.control(0);
+    vs(0) += r.control(0);
+  }
+  CHECK(failures > 0);  // the held u(t0) overshoots |v| <= 0.5, which then cannot be met
+}
+
+// The cases: large finite errors against small hard limits were kOptimal with the limit
+// broken (u = 1.086e-3, 0.0178, 290 for |u| <= 1e-3; u = -9764 for |u| <= 0.01). The solution
+// saturates: it is the same vertex for every error that large (checked against HiGHS: u(t0) =
+// -9.80558e-4, the LP limit of this QP).
+void large_errors_small_limits() {
+  static mpc3::Controller<8, 3> c;
+  mpc3::Options<3> o;
+  o.horizon = 10;
+  o.u_min.setConstant(-1e-3), o.u_max.setConstant(1e-3);
+  o.v_min.setConstant(-1), o.v_max.setConstant(1), o.v_softness.setConstant(0.1);
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  for (double m : {4e10, 4e12, 4e16, 4e100, 4e300}) {
+    const auto r = c.step(Eigen::Vector3d(m, 0, 0), zero, zero);
+    if (!CHECK(r.status == mpc3::Status::kOptimal)) std::printf("    x = %g: %s\n", m, mpc3::status_name(r.status));
+    CHECK_NEAR(r.control(0), -9.80558075e-4, 1e-12);
+    CHECK(hard_violation(c, o, r) <= 1e-9);
+  }
+  static mpc3::Controller<3, 3> c3;
+  mpc3::Options<3> o3;
+  o3.horizon = 2;
+  o3.u_min.setConstant(-0.01), o3.u_max.setConstant(0.01);
+  CHECK(c3.configure(o3) == mpc3::Status::kOptimal);
+  const auto r = c3.step(Eigen::Vector3d::Constant(1e20), zero, zero);
+  CHECK(r.status == mpc3::Status::kOptimal);
+  CHECK(hard_violation(c3, o3, r) <= 1e-9);
+  for (int a = 0; a < 3; ++a) CHECK_NEAR(r.control(a), -0.01, 1e-9 * 0.01);
+}
+
+// The magnitude sweep: states of size 1e-12 ... 1e300 (random directions) against hard limits,
+// for several sizes and limit sets. Whatever the status, a kOptimal plan keeps every hard limit
+// in the original units; past saturation, optimal plans agree (the QP's solution is constant
+// there). Prints the largest magnitude at which every case still solved.
+struct Sweep {
+  double largest_all_optimal = 0;  // every magnitude up to this solved
+  int optimal = 0, failed = 0, broken = 0;
+  double worst = -inf;  // worst relative excess over a hard limit of any optimal plan
+};
+
+template <int N, int Q>
+void sweep_case(const mpc3::Options<Q>& o, bool moving, std::uint64_t seed, Sweep& s) {
+  static mpc3::Controller<N, Q> c;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(seed);
+  using Axes = Eigen::Matrix<double, Q, 1>;
+  Axes dir, vdir;
+  for (int a = 0; a < Q; ++a) dir(a) = rng.uniform(-1, 1), vdir(a) = rng.uniform(-1, 1);
+  bool all = true;
+  Axes saturated = Axes::Zero();
+  bool have_saturated = false;
+  for (int e = -12; e <= 300; e += 4) {
+    const double m = std::pow(10.0, e);
+    const Axes x = m * dir, v = moving ? Axes(m * vdir) : Axes::Zero();
+    for (int warm = 0; warm < 2; ++warm) {
+      if (!warm) c.reset();
+      const auto r = c.step(x, v, Axes::Zero());
+      CHECK(r.status != mpc3::Status::kInvalidData);
+      if (r.status != mpc3::Status::kOptimal) {
+        ++s.failed;
+        all = false;
+        CHECK(r.control.isZero());
+        continue;
+      }
+      ++s.optimal;
+      const double viol = hard_violation(c, o, r);
+      s.worst = std::fmax(s.worst, viol);
+      if (!CHECK(viol <= 1e-9)) {
+        ++s.broken;
+        std::printf("    n=%d q=%d |x| = 1e%d: a hard limit broken by %.3g of it\n", N, Q, e, viol);
+      }
+      if (!moving && e >= 20) {  // saturated: the same control for every larger error, to the
+        // certificate's tolerance (1e-9 of the limit) each
+        if (have_saturated) CHECK((r.control - saturated).cwiseAbs().maxCoeff() <= 2e-9 * 1e-3);
+        saturated = r.control;
+        have_saturated = true;
+      }
+    }
+    if (all) s.largest_all_optimal = m;
+  }
+}
+
+template <int N, int Q>
+void sweep_size(Sweep& total) {
+  mpc3::Options<Q> hard_u, hard_uv, soft_v;
+  for (mpc3::Options<Q>* o : {&hard_u, &hard_uv, &soft_v}) {
+    o->horizon = 10;
+    o->u_min.setConstant(-1e-3), o->u_max.setConstant(1e-3);
+  }
+  hard_uv.v_min.setConstant(-0.5), hard_uv.v_max.setConstant(0.5);
+  soft_v.v_min.setConstant(-1), soft_v.v_max.setConstant(1), soft_v.v_softness.setConstant(0.1);
+  soft_v.control_period = 1;
+  Sweep s[4];
+  sweep_case<N, Q>(hard_u, false, 11, s[0]);
+  sweep_case<N, Q>(hard_uv, false, 12, s[1]);
+  sweep_case<N, Q>(soft_v, false, 13, s[2]);
+  sweep_case<N, Q>(soft_v, true, 14, s[3]);  // velocity as large as the position error
+  const char* names[4] = {"hard u", "hard u, v", "hard u, soft v", "soft v, moving"};
+  for (int i = 0; i < 4; ++i) {
+    std::printf("sweep n=%d q=%d %-15s: solved up to |x| = %.0e, %d optimal, %d failures, "
+                "worst excess %+.1e\n", N, Q, names[i], s[i].largest_all_optimal, s[i].optimal,
+                s[i].failed, s[i].worst);
+    total.optimal += s[i].optimal, total.failed += s[i].failed, total.broken += s[i].broken;
+  }
+  // Position errors saturate the hard limits: the certificate's refinement makes them exact at
+  // any size (before it they broke the limit from 1e10 on; without its repeated passes they
+  // failed from 1e28 on). Speeds as large need the soft rows' slack as large and solve to 1e12.
+  CHECK(s[0].largest_all_optimal >= 1e300 && s[1].largest_all_optimal >= 1e300);
+  CHECK(s[2].largest_all_optimal >= 1e100 && s[3].largest_all_optimal >= 1e12);
+}
+
+void magnitude_sweep() {
+  Sweep total;
+  sweep_size<3, 1>(total);
+  sweep_size<3, 3>(total);
+  sweep_size<8, 3>(total);
+  sweep_size<8, 6>(total);
+  std::printf("sweep: %d optimal, %d failures, %d optimal with a hard limit broken\n", total.optimal,
+              total.failed, total.broken);
+  CHECK(total.broken == 0);
+}
+
+// Options::fallback: on a solver failure the last plan continued (its mean control over the
+// current period, k Ts after the plan), clamped to the control limits, until the horizon is used
+// up; then zero. The age counts the failed steps; a success resets it.
+void fallback_previous_plan() {
+  static mpc3::Controller<5, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 4;
+  o.control_period = 1;
+  o.u_min(0) = -0.3, o.u_max(0) = 0.3, o.v_min(0) = -0.5, o.v_max(0) = 0.5;
+  o.fallback = mpc3::Fallback::kPreviousPlan;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Matrix<double, 1, 1> x(2.0), v(0.1), t(0.0), too_fast(2.0);
+  auto r = c.step(x, v, t);
+  CHECK(r.status == mpc3::Status::kOptimal && r.source == mpc3::ControlSource::kPlan && r.plan_age == 0);
+  const auto plan = c.plan();
+  for (int k = 1; k <= 4; ++k) {
+    r = c.step(x, too_fast, t);  // |v| = 2 cannot be brought under 0.5 by the first node
+    CHECK(r.status == mpc3::Status::kInfeasible);
+    CHECK(r.plan_age == k);
+    if (k + 1 <= 4) {  // [k, k + 1] inside the 4 s horizon
+      const double mean = (plan.velocity(k + 1)(0) - plan.velocity(k)(0)) / 1.0;
+      CHECK(r.source == mpc3::ControlSource::kPreviousPlan);
+      CHECK_NEAR(r.control(0), std::fmin(0.3, std::fmax(-0.3, mean)), 1e-15);
+    } else {
+      CHECK(r.source == mpc3::ControlSource::kZero && r.control(0) == 0);
+    }
+    CHECK(c.plan().alpha == plan.alpha);  // the plan is kept
+  }
+  r = c.step(x, v, t);
+  CHECK(r.status == mpc3::Status::kOptimal && r.source == mpc3::ControlSource::kPlan && r.plan_age == 0);
+  // The default is zero; invalid data is zero and does not age the plan.
+  o.fallback = mpc3::Fallback::kZero;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  CHECK(c.step(x, v, t).status == mpc3::Status::kOptimal);
+  r = c.step(x, too_fast, t);
+  CHECK(r.status == mpc3::Status::kInfeasible && r.control(0) == 0);
+  CHECK(r.source == mpc3::ControlSource::kZero && r.plan_age == 1);
+  r = c.step(Eigen::Matrix<double, 1, 1>(std::nan("")), v, t);
+  CHECK(r.status == mpc3::Status::kInvalidData && r.control(0) == 0);
+  r = c.step(x, too_fast, t);
+  CHECK(r.plan_age == 2);
+  // The previous plan needs a control period to shift it by.
+  o.fallback = mpc3::Fallback::kPreviousPlan;
+  o.control_period = 0;
+  CHECK(c.configure(o) == mpc3::Status::kInvalidData);
+  o.control_period = 1;
+  o.fallback = static_cast<mpc3::Fallback>(2);
+  CHECK(c.configure(o) == mpc3::Status::kInvalidData);
+}
+
+// With u(t0) applied the fallback is the plan's control at k Ts, clamped.
+void fallback_start_control() {
+  static mpc3::Controller<5, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 4;
+  o.control_period = 0.5;
+  o.applied_control = mpc3::AppliedControl::kStart;
+  o.u_min(0) = -0.3, o.u_max(0) = 0.3, o.v_min(0) = -0.5, o.v_max(0) = 0.5;
+  o.fallback = mpc3::Fallback::kPreviousPlan;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Matrix<double, 1, 1> x(-3.0), v(0.0), t(0.0), too_fast(-2.0);
+  CHECK(c.step(x, v, t).status == mpc3::Status::kOptimal);
+  const auto plan = c.plan();
+  for (int k = 1; k <= 3; ++k) {
+    const auto r = c.step(x, too_fast, t);
+    CHECK(r.status == mpc3::Status::kInfeasible && r.source == mpc3::ControlSource::kPreviousPlan);
+    CHECK_NEAR(r.control(0), std::fmin(0.3, std::fmax(-0.3, plan.control(0.5 * k)(0))), 1e-15);
+  }
+}
+
+}  // namespace
+
+int main() {
+  nearly_infeasible_hard_set();
+  large_errors_small_limits();
+  magnitude_sweep();
+  fallback_previous_plan();
+  fallback_start_control();
+  return check::summary("test_robustness");
+}
