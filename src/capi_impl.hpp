@@ -72,9 +72,11 @@ bool to_options(const mpc3_options& c, Options<Q, double>& o) {
   o.constraint_points = static_cast<ConstraintPoints>(c.constraint_points);
   o.warm_start = c.warm_start != 0;
   o.max_iterations = c.max_iterations;
-  if (c.applied_control < 0 || c.applied_control > 1) return false;
+  if (c.applied_control < 0 || c.applied_control > 1 || c.fallback < 0 || c.fallback > 1)
+    return false;
   o.control_period = c.control_period;
   o.applied_control = static_cast<AppliedControl>(c.applied_control);
+  o.fallback = static_cast<Fallback>(c.fallback);
   return o.valid();
 }
 
@@ -112,7 +114,14 @@ struct MpcBase {
   virtual mpc3_status keepout_row(int, int*, int*, double*, double*) const {
     return MPC3_INVALID_DATA;
   }
+  virtual void step_info(mpc3_step_info* out) const { *out = mpc3_step_info{0, 0, 0, 0, 0}; }
 };
+
+template <typename Result>
+mpc3_step_info info_of(const Result& r) {
+  return mpc3_step_info{r.iterations, r.keepout_rows, r.keepout_dropped,
+                        static_cast<int>(r.source), r.plan_age};
+}
 
 inline KeepOutOptions<double> to_keepout(const mpc3_keepout_options& c) {
   KeepOutOptions<double> k;
@@ -128,13 +137,14 @@ inline KeepOutOptions<double> to_keepout(const mpc3_keepout_options& c) {
 
 template <typename Mpc, int Q>
 mpc3_status step_impl(Mpc& m, const double* x, const double* v, const double* xt, const double* vt,
-                      double* u, int* iterations) {
+                      double* u, int* iterations, mpc3_step_info* info = nullptr) {
   const Eigen::Matrix<double, Q, 1> target_v =
       vt ? axes<Q>(vt) : Eigen::Matrix<double, Q, 1>::Zero().eval();
   const auto r = m.step(axes<Q>(x), axes<Q>(v), axes<Q>(xt), target_v);
   if (r.status == Status::kInvalidData) return MPC3_INVALID_DATA;
   for (int a = 0; a < Q; ++a) u[a] = r.control(a);
   if (iterations) *iterations = r.iterations;
+  if (info) *info = info_of(r);
   return to_c(r.status);
 }
 
@@ -150,6 +160,7 @@ struct ControllerImpl final : MpcBase {
   Poly obstacles[MPC3_MAX_OBSTACLES];
   double chaser_radius = 0, obstacle_radii[MPC3_MAX_OBSTACLES] = {};  // circumradii, for the
   int num_obstacles = 0;                                              // LP-free far test
+  mpc3_step_info last{0, 0, 0, 0, 0};  // of the last step that got past the argument checks
 
   int keepout_capacity() const override { return K; }
   int keepout_obstacles() const override { return c.keepout().enabled ? num_obstacles : 0; }
@@ -167,8 +178,12 @@ struct ControllerImpl final : MpcBase {
   mpc3_status step_keepout(const double* x, const double* v, const double* xt, const double* vt,
                            const double* attitude, const double* poses, const double* paths,
                            double* u, mpc3_step_info* info) override {
-    if (info) *info = mpc3_step_info{0, 0, 0};
-    if (!c.keepout().enabled) return step(x, v, xt, vt, u, info ? &info->iterations : nullptr);
+    if (info) *info = mpc3_step_info{0, 0, 0, MPC3_CONTROL_ZERO, 0};
+    if (!c.keepout().enabled) {
+      const mpc3_status s = step(x, v, xt, vt, u, nullptr);
+      if (info && s != MPC3_INVALID_DATA) *info = last;
+      return s;
+    }
     if constexpr (K > 0) {
       KeepOutScene<MPC3_MAX_FACES, MPC3_MAX_FACES, double> scene;
       Pose<double> obstacle_poses[MPC3_MAX_OBSTACLES];
@@ -192,7 +207,8 @@ struct ControllerImpl final : MpcBase {
       const auto r = c.step(axes<Q>(x), axes<Q>(v), axes<Q>(xt), target_v, scene);
       if (r.status == Status::kInvalidData) return MPC3_INVALID_DATA;
       for (int a = 0; a < Q; ++a) u[a] = r.control(a);
-      if (info) *info = mpc3_step_info{r.iterations, r.keepout_rows, r.keepout_dropped};
+      last = info_of(r);
+      if (info) *info = last;
       return to_c(r.status);
     }
     return MPC3_UNSUPPORTED_SIZE;  // not reached: keep-out cannot be enabled without rows
@@ -214,13 +230,16 @@ struct ControllerImpl final : MpcBase {
   mpc3_status configure(const mpc3_options& co) override {
     Options<Q, double> o;
     if (!to_options<Q>(co, o)) return MPC3_INVALID_DATA;
-    return to_c(c.configure(o));
+    const mpc3_status st = to_c(c.configure(o));
+    if (st == MPC3_OPTIMAL) last = mpc3_step_info{0, 0, 0, 0, 0};
+    return st;
   }
   void reset() override { c.reset(); }
   mpc3_status step(const double* x, const double* v, const double* xt, const double* vt, double* u,
                    int* iterations) override {
-    return step_impl<Controller<N, Q, double, K>, Q>(c, x, v, xt, vt, u, iterations);
+    return step_impl<Controller<N, Q, double, K>, Q>(c, x, v, xt, vt, u, iterations, &last);
   }
+  void step_info(mpc3_step_info* out) const override { *out = last; }
   mpc3_status plan(double* alpha, double* slack) const override {
     if (!c.plan().valid) return MPC3_INVALID_DATA;
     for (int a = 0; a < Q; ++a)

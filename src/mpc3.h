@@ -9,6 +9,15 @@
  * Every function that can fail returns an mpc3_status. A call that returns MPC3_INVALID_DATA,
  * MPC3_NULL_ARGUMENT or MPC3_UNSUPPORTED_SIZE has changed nothing. A solver failure (infeasible,
  * iteration limit, stalled, numerical) forgets the warm start, so the next call starts cold.
+ * MPC3_OPTIMAL is reported only for a solution checked against every constraint in the problem's
+ * own units (1e-9 of the larger finite bound of each row, plus the rounding of the row's value):
+ * a result that cannot be checked is MPC3_NUMERICAL_FAILURE, never a wrong optimum.
+ *
+ * Handles carry a tag of their kind: a handle of another kind (a cast) is refused with
+ * MPC3_INVALID_DATA (0 from the int getters, nothing from the void functions). Destroy clears
+ * the tag, so a destroyed handle is usually refused the same way -- but using one is undefined
+ * behaviour in C (its memory may have been reused); the Python wrapper refuses it for certain.
+ * docs/robustness.md lists every bad input and what it gives.
  *
  * Memory: the create functions allocate the handle once (malloc); configure, step and solve never
  * allocate.
@@ -49,8 +58,18 @@ enum {
                                       t0 + control_period (default) */
   MPC3_POINTS_NODES = 1,           /* the paper's node-only constraint points */
   MPC3_APPLIED_START = 0,          /* the control returned is u(t0), the paper's */
-  MPC3_APPLIED_SAMPLE_MEAN = 1     /* the plan's mean over [t0, t0 + control_period] (default;
+  MPC3_APPLIED_SAMPLE_MEAN = 1,    /* the plan's mean over [t0, t0 + control_period] (default;
                                       u(t0) when control_period = 0) */
+  MPC3_FALLBACK_ZERO = 0,          /* on a solver failure the control is zero (default) */
+  MPC3_FALLBACK_PREVIOUS_PLAN = 1, /* on a solver failure the last successful plan continued: k
+                                      failed steps after it, its control (as applied_control)
+                                      over [k Ts, (k+1) Ts], clamped to [u_min, u_max]; zero
+                                      once (k+1) Ts > horizon. Needs control_period Ts > 0;
+                                      controller only */
+  MPC3_CONTROL_PLAN = 0,           /* mpc3_step_info.control_source: this step's plan */
+  MPC3_CONTROL_PREVIOUS_PLAN = 1,  /* the fallback from the previous plan */
+  MPC3_CONTROL_ZERO = 2            /* zero (a failure with MPC3_FALLBACK_ZERO, a plan used up,
+                                      or invalid data) */
 };
 
 /* Options shared by the Chebyshev controller and the discrete baseline. A NULL array takes its
@@ -73,6 +92,8 @@ typedef struct mpc3_options {
   double control_period;          /* Ts [s] the control is held for, 0 <= Ts <= horizon; default 0
                                      (unknown: u(t0) is applied), controller only */
   int applied_control;            /* MPC3_APPLIED_*, controller only */
+  int fallback;                   /* MPC3_FALLBACK_*, controller only (added after 0.1.0: the
+                                     struct grew by one int at its end) */
 } mpc3_options;
 
 /* Fills the defaults above; horizon = 1. Option arrays are copied by create/configure: they need
@@ -109,8 +130,9 @@ MPC3_API mpc3_status mpc3_controller_configure(mpc3_controller *controller,
 MPC3_API void mpc3_controller_reset(mpc3_controller *controller);
 /* One control step: state and target per axis (q each; target_velocity may be NULL for zero).
  * control_out (q) receives the control to hold until the next step in physical units: u(t0), or
- * the plan's mean over the control period (mpc3_options.applied_control); zero on a solver
- * failure. iterations_out may be NULL. */
+ * the plan's mean over the control period (mpc3_options.applied_control); on a solver failure
+ * the fallback (mpc3_options.fallback; mpc3_controller_step_info tells which); zero for invalid
+ * data. iterations_out may be NULL. */
 MPC3_API mpc3_status mpc3_controller_step(mpc3_controller *controller, const double *position,
                                           const double *velocity, const double *target_position,
                                           const double *target_velocity, double *control_out,
@@ -286,6 +308,8 @@ typedef struct mpc3_step_info {
   int iterations;      /* active-set changes, all solves of the step */
   int keepout_rows;    /* keep-out rows in the final solve */
   int keepout_dropped; /* nodes that wanted a row but found the capacity full */
+  int control_source;  /* MPC3_CONTROL_*: where control_out came from (added after 0.1.0) */
+  int plan_age;        /* failed steps since the last successful plan, 0 after a success */
 } mpc3_step_info;
 
 MPC3_API void mpc3_keepout_options_default(mpc3_keepout_options *options);
@@ -317,6 +341,9 @@ MPC3_API mpc3_status mpc3_controller_step_keepout(mpc3_controller *controller,
                                                   const double *obstacle_poses,
                                                   const double *obstacle_paths,
                                                   double *control_out, mpc3_step_info *info_out);
+/* The info of the controller's last step (either kind; zeros before the first step). */
+MPC3_API mpc3_status mpc3_controller_step_info(const mpc3_controller *controller,
+                                               mpc3_step_info *info_out);
 /* Keep-out row i < keepout_rows of the last step: its obstacle, node (0..n), s at that node
  * before the re-solve, and gradient g (3). Any output may be NULL. */
 MPC3_API mpc3_status mpc3_controller_keepout_row(const mpc3_controller *controller, int i,

@@ -102,23 +102,50 @@ bool finite(const double* p, int n) {
 
 using mpc3::capi::MpcBase;
 
+// Every handle starts with a tag of its kind (cleared by destroy), so that a handle of another
+// kind -- and usually a destroyed one -- is refused instead of being used (mpc3.h).
+enum : unsigned {
+  kControllerTag = 0x6d703363u,  // "mp3c"
+  kDiscreteTag = 0x6d703364u,    // "mp3d"
+  kQpTag = 0x6d703371u,          // "mp3q"
+  kDeadTag = 0u,
+};
+
 struct mpc3_controller {
+  unsigned tag;
   MpcBase* impl;
   int n;
 };
 struct mpc3_discrete {
+  unsigned tag;
   MpcBase* impl;
   int p;
 };
 struct mpc3_qp {
+  unsigned tag;
   mpc3::capi::CapiQp solver;
   int vars, rows;
   bool ready;
 };
 
 namespace {
+// The tag is read through the handle's own type; a foreign handle has a different tag there
+// (every handle struct starts with it).
+bool live(const mpc3_controller* c) { return c->tag == kControllerTag; }
+bool live(const mpc3_discrete* m) { return m->tag == kDiscreteTag; }
+bool live(const mpc3_qp* q) { return q->tag == kQpTag; }
+}  // namespace
 
-template <typename Handle>
+// NULL -> MPC3_NULL_ARGUMENT, a foreign or destroyed handle -> MPC3_INVALID_DATA.
+#define MPC3_CHECK_HANDLE(h)                   \
+  do {                                         \
+    if (!(h)) return MPC3_NULL_ARGUMENT;       \
+    if (!live(h)) return MPC3_INVALID_DATA;    \
+  } while (0)
+
+namespace {
+
+template <unsigned Tag, typename Handle>
 mpc3_status create(const mpc3::capi::SizeEntry* e, int a, const mpc3_options* options,
                    Handle** out) {
   if (!out || !options) return MPC3_NULL_ARGUMENT;
@@ -130,7 +157,7 @@ mpc3_status create(const mpc3::capi::SizeEntry* e, int a, const mpc3_options* op
     delete impl;
     return s;
   }
-  Handle* h = new (std::nothrow) Handle{impl, a};
+  Handle* h = new (std::nothrow) Handle{Tag, impl, a};
   if (!h) {
     delete impl;
     return MPC3_NUMERICAL_FAILURE;
@@ -163,6 +190,7 @@ void mpc3_options_default(mpc3_options* o) {
   o->max_iterations = 1000;
   o->control_period = 0;
   o->applied_control = MPC3_APPLIED_SAMPLE_MEAN;
+  o->fallback = MPC3_FALLBACK_ZERO;
 }
 
 void mpc3_options_paper(mpc3_options* o) {
@@ -203,44 +231,52 @@ int mpc3_controller_sizes(int* n_out, int* q_out, int capacity) {
 }
 mpc3_status mpc3_controller_create(int n, int q, const mpc3_options* options,
                                    mpc3_controller** out) {
-  return create(mpc3::capi::find(mpc3::capi::kControllerSizes, n, q), n, options, out);
+  return create<kControllerTag>(mpc3::capi::find(mpc3::capi::kControllerSizes, n, q), n, options,
+                                out);
 }
 void mpc3_controller_destroy(mpc3_controller* c) {
-  if (!c) return;
+  if (!c || !live(c)) return;
+  c->tag = kDeadTag;
   delete c->impl;
   delete c;
 }
 mpc3_status mpc3_controller_configure(mpc3_controller* c, const mpc3_options* o) {
-  if (!c || !o) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
+  if (!o) return MPC3_NULL_ARGUMENT;
   return c->impl->configure(*o);
 }
 void mpc3_controller_reset(mpc3_controller* c) {
-  if (c) c->impl->reset();
+  if (c && live(c)) c->impl->reset();
 }
 mpc3_status mpc3_controller_step(mpc3_controller* c, const double* x, const double* v,
                                  const double* xt, const double* vt, double* u, int* iterations) {
-  if (!c) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
   return step(c->impl, x, v, xt, vt, u, iterations);
 }
 mpc3_status mpc3_controller_plan(const mpc3_controller* c, double* alpha, double* slack) {
-  if (!c || !alpha) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
+  if (!alpha) return MPC3_NULL_ARGUMENT;
   return c->impl->plan(alpha, slack);
 }
 mpc3_status mpc3_controller_evaluate(const mpc3_controller* c, double t, double* x, double* v,
                                      double* u) {
-  if (!c) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
   return c->impl->evaluate(t, x, v, u);
 }
 mpc3_status mpc3_controller_plan_cost(const mpc3_controller* c, double* cost) {
-  if (!c || !cost) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
+  if (!cost) return MPC3_NULL_ARGUMENT;
   return c->impl->plan_cost(cost);
 }
-int mpc3_controller_num_variables(const mpc3_controller* c) { return c ? c->impl->variables() : 0; }
-int mpc3_controller_num_rows(const mpc3_controller* c) { return c ? c->impl->rows() : 0; }
+int mpc3_controller_num_variables(const mpc3_controller* c) {
+  return c && live(c) ? c->impl->variables() : 0;
+}
+int mpc3_controller_num_rows(const mpc3_controller* c) { return c && live(c) ? c->impl->rows() : 0; }
 mpc3_status mpc3_controller_qp(const mpc3_controller* c, const double* x, const double* v,
                                const double* xt, const double* vt, double* H, double* f, double* A,
                                double* lo, double* hi, double* constant) {
-  if (!c || !x || !v || !xt) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
+  if (!x || !v || !xt) return MPC3_NULL_ARGUMENT;
   const int q = c->impl->q();
   if (!mpc3::capi::finite(x, q) || !mpc3::capi::finite(v, q) || !mpc3::capi::finite(xt, q) ||
       (vt && !mpc3::capi::finite(vt, q)))
@@ -258,12 +294,13 @@ void mpc3_keepout_options_default(mpc3_keepout_options* o) {
                             k.passes, k.from_previous_plan ? 1 : 0, k.lp_iterations};
 }
 int mpc3_controller_keepout_capacity(const mpc3_controller* c) {
-  return c ? c->impl->keepout_capacity() : 0;
+  return c && live(c) ? c->impl->keepout_capacity() : 0;
 }
 mpc3_status mpc3_controller_set_keepout(mpc3_controller* c, const mpc3_keepout_options* o,
                                         const mpc3_polytope* chaser,
                                         const mpc3_polytope* obstacles, int num_obstacles) {
-  if (!c || !o || !chaser || (num_obstacles > 0 && !obstacles)) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
+  if (!o || !chaser || (num_obstacles > 0 && !obstacles)) return MPC3_NULL_ARGUMENT;
   if (num_obstacles < 0 || num_obstacles > MPC3_MAX_OBSTACLES) return MPC3_INVALID_DATA;
   mpc3::capi::Poly ch, obs[MPC3_MAX_OBSTACLES];
   if (!mpc3::capi::polytope_from_struct(*chaser, ch)) return MPC3_INVALID_DATA;
@@ -275,7 +312,8 @@ mpc3_status mpc3_controller_step_keepout(mpc3_controller* c, const double* x, co
                                          const double* xt, const double* vt,
                                          const double* attitude, const double* poses,
                                          const double* paths, double* u, mpc3_step_info* info) {
-  if (!c || !x || !v || !xt || !u) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
+  if (!x || !v || !xt || !u) return MPC3_NULL_ARGUMENT;
   if (!poses && c->impl->keepout_obstacles() > 0) return MPC3_NULL_ARGUMENT;
   const int q = c->impl->q();
   for (int a = 0; a < q; ++a) u[a] = 0;
@@ -283,8 +321,14 @@ mpc3_status mpc3_controller_step_keepout(mpc3_controller* c, const double* x, co
 }
 mpc3_status mpc3_controller_keepout_row(const mpc3_controller* c, int i, int* obstacle, int* node,
                                         double* s, double* gradient) {
-  if (!c) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(c);
   return c->impl->keepout_row(i, obstacle, node, s, gradient);
+}
+mpc3_status mpc3_controller_step_info(const mpc3_controller* c, mpc3_step_info* info) {
+  MPC3_CHECK_HANDLE(c);
+  if (!info) return MPC3_NULL_ARGUMENT;
+  c->impl->step_info(info);
+  return MPC3_OPTIMAL;
 }
 
 /* ---- discrete baseline ---- */
@@ -296,27 +340,30 @@ int mpc3_discrete_sizes(int* p_out, int* q_out, int capacity) {
   return mpc3::capi::list(mpc3::capi::kDiscreteSizes, p_out, q_out, capacity);
 }
 mpc3_status mpc3_discrete_create(int p, int q, const mpc3_options* options, mpc3_discrete** out) {
-  return create(mpc3::capi::find(mpc3::capi::kDiscreteSizes, p, q), p, options, out);
+  return create<kDiscreteTag>(mpc3::capi::find(mpc3::capi::kDiscreteSizes, p, q), p, options, out);
 }
 void mpc3_discrete_destroy(mpc3_discrete* m) {
-  if (!m) return;
+  if (!m || !live(m)) return;
+  m->tag = kDeadTag;
   delete m->impl;
   delete m;
 }
 mpc3_status mpc3_discrete_configure(mpc3_discrete* m, const mpc3_options* o) {
-  if (!m || !o) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(m);
+  if (!o) return MPC3_NULL_ARGUMENT;
   return m->impl->configure(*o);
 }
 void mpc3_discrete_reset(mpc3_discrete* m) {
-  if (m) m->impl->reset();
+  if (m && live(m)) m->impl->reset();
 }
 mpc3_status mpc3_discrete_step(mpc3_discrete* m, const double* x, const double* v, const double* xt,
                                const double* vt, double* u, int* iterations) {
-  if (!m) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(m);
   return step(m->impl, x, v, xt, vt, u, iterations);
 }
 mpc3_status mpc3_discrete_plan(const mpc3_discrete* m, double* controls, double* slack) {
-  if (!m || !controls) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(m);
+  if (!controls) return MPC3_NULL_ARGUMENT;
   return m->impl->plan(controls, slack);
 }
 
@@ -331,32 +378,41 @@ mpc3_status mpc3_qp_create(int vars, int rows, mpc3_qp** out) {
     return MPC3_UNSUPPORTED_SIZE;
   mpc3_qp* qp = new (std::nothrow) mpc3_qp();
   if (!qp) return MPC3_NUMERICAL_FAILURE;
+  qp->tag = kQpTag;
   qp->vars = vars;
   qp->rows = rows;
   qp->ready = false;
   *out = qp;
   return MPC3_OPTIMAL;
 }
-void mpc3_qp_destroy(mpc3_qp* qp) { delete qp; }
+void mpc3_qp_destroy(mpc3_qp* qp) {
+  if (!qp || !live(qp)) return;
+  qp->tag = kDeadTag;
+  delete qp;
+}
 mpc3_status mpc3_qp_setup(mpc3_qp* qp, const double* H, const double* A) {
-  if (!qp || !H || (qp->rows > 0 && !A)) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(qp);
+  if (!H || (qp->rows > 0 && !A)) return MPC3_NULL_ARGUMENT;
   const mpc3_status s = mpc3::capi::to_c(qp->solver.setup(qp->vars, qp->rows, H, A));
   if (s == MPC3_OPTIMAL) qp->ready = true;
   return s;
 }
 mpc3_status mpc3_qp_set_max_iterations(mpc3_qp* qp, int n) {
-  if (!qp) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(qp);
   if (n <= 0) return MPC3_INVALID_DATA;
   qp->solver.set_max_iterations(n);
   return MPC3_OPTIMAL;
 }
-int mpc3_qp_max_iterations(const mpc3_qp* qp) { return qp ? qp->solver.max_iterations() : 0; }
+int mpc3_qp_max_iterations(const mpc3_qp* qp) {
+  return qp && live(qp) ? qp->solver.max_iterations() : 0;
+}
 void mpc3_qp_reset(mpc3_qp* qp) {
-  if (qp) qp->solver.reset();
+  if (qp && live(qp)) qp->solver.reset();
 }
 mpc3_status mpc3_qp_solve(mpc3_qp* qp, const double* f, const double* lo, const double* hi,
                           double* x, double* lambda, int* iterations) {
-  if (!qp || !f || !x || (qp->rows > 0 && (!lo || !hi))) return MPC3_NULL_ARGUMENT;
+  MPC3_CHECK_HANDLE(qp);
+  if (!f || !x || (qp->rows > 0 && (!lo || !hi))) return MPC3_NULL_ARGUMENT;
   if (!qp->ready) return MPC3_INVALID_DATA;
   const mpc3_status s = mpc3::capi::to_c(qp->solver.solve(f, lo, hi, x, lambda));
   if (iterations) *iterations = qp->solver.iterations();

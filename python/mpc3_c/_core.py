@@ -20,8 +20,9 @@ from ._validate import (
 
 # ---- results ------------------------------------------------------------------------------
 class StepResult(NamedTuple):
-    """One controller step. On a solver failure ``control`` is zero (as the library writes it),
-    ``alpha`` is all NaN and ``slack`` NaN; the controller stays usable and starts cold next time."""
+    """One controller step. On a solver failure ``control`` is the fallback (``Options.fallback``:
+    zero, or the previous plan continued; ``source`` tells which), ``alpha`` is all NaN and
+    ``slack`` NaN; the controller stays usable and starts cold next time."""
 
     status: Status
     control: np.ndarray  # (q,) control to hold until the next step (Options.applied_control)
@@ -30,6 +31,8 @@ class StepResult(NamedTuple):
     slack: float
     keepout_rows: int = 0  # keep-out rows in the final solve
     keepout_dropped: int = 0  # nodes that wanted a keep-out row but found the capacity full
+    source: str = "plan"  # where control comes from: "plan", "previous_plan" or "zero"
+    plan_age: int = 0  # failed steps since the last successful plan (0 after a success)
 
     @property
     def ok(self) -> bool:
@@ -73,6 +76,10 @@ class QpResult(NamedTuple):
     @property
     def ok(self) -> bool:
         return self.status is Status.OPTIMAL
+
+
+# mpc3_step_info.control_source (MPC3_CONTROL_PLAN, _PREVIOUS_PLAN, _ZERO)
+_CONTROL_SOURCES = ("plan", "previous_plan", "zero")
 
 
 # ---- helpers --------------------------------------------------------------------------------
@@ -370,7 +377,8 @@ class Controller(_Mpc):
         nodes, shape (n+1, 3), row k at :attr:`node_times` [k] after this step (e.g. another
         vehicle's plan)."""
         if obstacle_poses is None and chaser_attitude is None and obstacle_paths is None:
-            return StepResult(*self._step(position, velocity, target_position, target_velocity))
+            result = self._step(position, velocity, target_position, target_velocity)
+            return StepResult(*result, 0, 0, *self._source(result[0]))
         poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
         paths = self._keepout_paths(obstacle_paths, poses)
         ffi, lib = _ffi.load()
@@ -386,7 +394,19 @@ class Controller(_Mpc):
             return code, info.iterations
 
         result = self._step(position, velocity, target_position, target_velocity, call)
-        return StepResult(*result, int(info.keepout_rows), int(info.keepout_dropped))
+        return StepResult(
+            *result, int(info.keepout_rows), int(info.keepout_dropped),
+            _CONTROL_SOURCES[int(info.control_source)], int(info.plan_age),
+        )
+
+    def _source(self, status: Status) -> Tuple[str, int]:
+        """Where the last step's control came from, and the plan's age (asked only on failure)."""
+        if status is Status.OPTIMAL:
+            return "plan", 0
+        ffi, lib = _ffi.load()
+        info = ffi.new("mpc3_step_info *")
+        check_call(lib.mpc3_controller_step_info(self._h(), info), "Controller.step (its info)")
+        return _CONTROL_SOURCES[int(info.control_source)], int(info.plan_age)
 
     # ---- keep-out -------------------------------------------------------------------------
     @property

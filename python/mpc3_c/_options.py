@@ -76,6 +76,7 @@ QUADRATURES = ("exact", "fejer")
 UNITS = ("physical", "tau")
 CONSTRAINT_POINTS = ("nodes_and_start", "nodes")
 APPLIED_CONTROLS = ("sample_mean", "start")
+FALLBACKS = ("zero", "previous_plan")
 
 _PER_AXIS = (
     "control_weight",
@@ -119,6 +120,7 @@ class Options:
     max_iterations: int = 1000
     control_period: float = 0.0
     applied_control: str = "sample_mean"
+    fallback: str = "zero"  # the control on a solver failure: "zero" or "previous_plan"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -180,6 +182,11 @@ class Options:
             raw.applied_control,
             {lib.MPC3_APPLIED_SAMPLE_MEAN: "sample_mean", lib.MPC3_APPLIED_START: "start"},
             "applied_control",
+        )
+        values["fallback"] = _enum_name(
+            raw.fallback,
+            {lib.MPC3_FALLBACK_ZERO: "zero", lib.MPC3_FALLBACK_PREVIOUS_PLAN: "previous_plan"},
+            "fallback",
         )
         return cls(**values)
 
@@ -262,11 +269,17 @@ def normalized(options: Options, q: Optional[int]) -> _Normalized:
         "max_iterations": as_int(o.max_iterations, "max_iterations", minimum=1),
         "control_period": as_scalar(o.control_period, "control_period", minimum=0.0),
         "applied_control": choice(o.applied_control, "applied_control", APPLIED_CONTROLS),
+        "fallback": choice(o.fallback, "fallback", FALLBACKS),
     }
     if scalars["control_period"] > scalars["horizon"]:
         raise ValueError(
             f"control_period must be <= horizon ({scalars['horizon']:g}), "
             f"got {scalars['control_period']:g}"
+        )
+    if scalars["fallback"] == "previous_plan" and not scalars["control_period"] > 0:
+        raise ValueError(
+            "fallback='previous_plan' needs control_period > 0 (the plan is shifted by it each "
+            "failed step)"
         )
     arrays: Dict[str, np.ndarray] = {}
     for name in ("control_weight", "position_weight", "velocity_weight", "u_softness", "v_softness"):
@@ -327,6 +340,10 @@ class COptions:
             "sample_mean": lib.MPC3_APPLIED_SAMPLE_MEAN,
             "start": lib.MPC3_APPLIED_START,
         }[s["applied_control"]]
+        raw.fallback = {
+            "zero": lib.MPC3_FALLBACK_ZERO,
+            "previous_plan": lib.MPC3_FALLBACK_PREVIOUS_PLAN,
+        }[s["fallback"]]
         for name, array in values.arrays.items():
             assert array.dtype == np.float64 and array.flags.c_contiguous and array.shape == (q,)
             pointer = ffi.from_buffer("double[]", array)

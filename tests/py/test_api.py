@@ -281,9 +281,10 @@ def test_step_result_layout(ctl):
     assert r.alpha.shape == (Q, N + 1) and np.isfinite(r.alpha).all()
     assert isinstance(r.iterations, int) and r.iterations >= 0
     assert isinstance(r.slack, float) and math.isfinite(r.slack)
-    status, control, iterations, alpha, slack, keepout_rows, keepout_dropped = r  # a named tuple
-    assert status is r.status
+    status, control, iterations, alpha, slack, keepout_rows, keepout_dropped, source, age = r
+    assert status is r.status  # a named tuple
     assert keepout_rows == 0 and keepout_dropped == 0  # no keep-out set
+    assert source == "plan" and age == 0
 
 
 STEP_ARGS = ["position", "velocity", "target_position", "target_velocity"]
