@@ -131,12 +131,11 @@ class SmallLP {
   S lambda[4] = {0, 0, 0, 0};  // multipliers of w after kOptimal
   int iterations = 0;
 
-  // Row norms and feasibility tolerances; call after filling g, h.
+  // Feasibility tolerances; call after filling g, h. The row norms follow on first use: a warm
+  // start that holds (from_basis) needs none of them.
   void prepare() {
-    for (int j = 0; j < rows; ++j) {
-      norm_[j] = g.row(j).norm();
-      tol_[j] = Tol::feasibility * (1 + std::fabs(h(j)));
-    }
+    for (int j = 0; j < rows; ++j) tol_[j] = Tol::feasibility * (1 + std::fabs(h(j)));
+    norms_ready_ = false;
   }
   S slack(int j) const { return h(j) - g.row(j).dot(x); }
   S tol(int j) const { return tol_[j]; }
@@ -145,6 +144,7 @@ class SmallLP {
     for (int j = 0; j < rows; ++j) in_w_[j] = false;
     k = n;
     factored_ = 0;
+    basis_factored_ = false;
     for (int i = 0; i < n; ++i) w[i] = rows_in[i], in_w_[rows_in[i]] = true;
   }
 
@@ -216,17 +216,14 @@ class SmallLP {
     return factor();
   }
 
-  // One step of iterative refinement of x on the working rows (g_w . x = h_w): the steps
-  // accumulate rounding, the vertex itself is determined by the rows. x += Q' L^-1 (h_w - g_w x).
+  // One step of iterative refinement of the vertex from_basis found (g_w x = h_w): x += g_w^-1
+  // (h_w - g_w x), with from_basis's factors. The steps accumulate rounding, the vertex itself is
+  // determined by the rows.
   void refine() {
-    if (!factor()) return;
-    S y[4];
-    for (int i = 0; i < k; ++i) {
-      S v = h(w[i]) - g.row(w[i]).dot(x.transpose());
-      for (int j = 0; j < i; ++j) v -= l_(i, j) * y[j];
-      y[i] = v / l_(i, i);
-    }
-    for (int i = 0; i < k; ++i) x += y[i] * q_.row(i).transpose();
+    if (!basis_factored_) return;
+    Vec4 r;
+    for (int i = 0; i < 4; ++i) r(i) = h(w[i]) - g.row(w[i]).dot(x.transpose());
+    x += lu_solve(r);
   }
 
   // Multipliers of a full working set (k = 4) for c = e_4; false if the rows are dependent.
@@ -246,11 +243,11 @@ class SmallLP {
     for (int i = 0; i < 4; ++i)
       if (rows_in[i] < 0 || rows_in[i] >= rows) return false;
     set_working(rows_in, 4);
-    Mat4 gw;
-    Vec4 hw, lam(0, 0, 0, -1);
-    for (int i = 0; i < 4; ++i) gw.row(i) = g.row(w[i]), hw(i) = h(w[i]);
-    if (!solve4(gw, hw) || !solve4(gw.transpose(), lam)) return false;
-    x = hw;
+    Vec4 hw;
+    for (int i = 0; i < 4; ++i) lu_.row(i) = g.row(w[i]), hw(i) = h(w[i]);
+    if (!(basis_factored_ = lu4())) return false;
+    x = lu_solve(hw);
+    const Vec4 lam = lu_solve_transpose(Vec4(0, 0, 0, -1));
     S most = 0;
     for (int i = 0; i < 4; ++i) lambda[i] = lam(i), most = lam(i) > most ? lam(i) : most;
     if (!(most > 0)) return false;
@@ -264,32 +261,61 @@ class SmallLP {
  private:
   using Mat4 = Eigen::Matrix<S, 4, 4, Eigen::RowMajor>;
 
-  // b <- a^-1 b by Gaussian elimination with partial pivoting; false if a is (nearly) singular.
-  static bool solve4(Mat4 a, Vec4& b) {
-    const S scale = a.cwiseAbs().maxCoeff();
+  // The basis matrix g_w (in lu_) factored in place as P g_w = L U by Gaussian elimination with
+  // partial pivoting (L unit lower, row i of the factors is row perm_[i] of g_w); false if it is
+  // (nearly) singular. One factorisation serves the vertex, the multipliers and refine().
+  bool lu4() {
+    const S scale = lu_.cwiseAbs().maxCoeff();
+    for (int i = 0; i < 4; ++i) perm_[i] = i;
     for (int c = 0; c < 4; ++c) {
       int p = c;
       for (int r = c + 1; r < 4; ++r)
-        if (std::fabs(a(r, c)) > std::fabs(a(p, c))) p = r;
-      if (!(std::fabs(a(p, c)) > Tol::pivot * scale)) return false;
-      if (p != c) a.row(p).swap(a.row(c)), std::swap(b(p), b(c));
+        if (std::fabs(lu_(r, c)) > std::fabs(lu_(p, c))) p = r;
+      if (!(std::fabs(lu_(p, c)) > Tol::pivot * scale)) return false;
+      if (p != c) lu_.row(p).swap(lu_.row(c)), std::swap(perm_[p], perm_[c]);
       for (int r = c + 1; r < 4; ++r) {
-        const S f = a(r, c) / a(c, c);
-        a.row(r) -= f * a.row(c);
-        b(r) -= f * b(c);
+        const S f = lu_(r, c) / lu_(c, c);
+        lu_(r, c) = f;
+        for (int j = c + 1; j < 4; ++j) lu_(r, j) -= f * lu_(c, j);
       }
     }
-    for (int c = 3; c >= 0; --c) {
-      for (int k = c + 1; k < 4; ++k) b(c) -= a(c, k) * b(k);
-      b(c) /= a(c, c);
-    }
     return true;
+  }
+  // g_w^-1 b: L y = P b, U x = y.
+  Vec4 lu_solve(const Vec4& b) const {
+    Vec4 y;
+    for (int i = 0; i < 4; ++i) {
+      y(i) = b(perm_[i]);
+      for (int j = 0; j < i; ++j) y(i) -= lu_(i, j) * y(j);
+    }
+    for (int i = 3; i >= 0; --i) {
+      for (int j = i + 1; j < 4; ++j) y(i) -= lu_(i, j) * y(j);
+      y(i) /= lu_(i, i);
+    }
+    return y;
+  }
+  // g_w'^-1 c: g_w' = U' L' P, so U' t = c, L' r = t and y = P' r.
+  Vec4 lu_solve_transpose(const Vec4& c) const {
+    Vec4 t, y;
+    for (int i = 0; i < 4; ++i) {
+      t(i) = c(i);
+      for (int j = 0; j < i; ++j) t(i) -= lu_(j, i) * t(j);
+      t(i) /= lu_(i, i);
+    }
+    for (int i = 3; i >= 0; --i)
+      for (int j = i + 1; j < 4; ++j) t(i) -= lu_(j, i) * t(j);
+    for (int i = 0; i < 4; ++i) y(perm_[i]) = t(i);
+    return y;
   }
 
   // Modified Gram-Schmidt with one reorthogonalisation: w-rows = L Q, Q orthonormal rows. Only
   // the rows from factored_ on are (re)computed: an added row is appended, a dropped one
   // invalidates the rows after it.
   bool factor() {
+    if (!norms_ready_) {
+      for (int j = 0; j < rows; ++j) norm_[j] = g.row(j).norm();
+      norms_ready_ = true;
+    }
     for (int i = factored_; i < k; ++i) {
       Vec4 v = g.row(w[i]).transpose();
       for (int j = 0; j < i; ++j) l_(i, j) = 0;
@@ -346,10 +372,14 @@ class SmallLP {
 
   Eigen::Matrix<S, 4, 4, Eigen::RowMajor> q_ = Eigen::Matrix<S, 4, 4, Eigen::RowMajor>::Zero();
   Eigen::Matrix<S, 4, 4> l_ = Eigen::Matrix<S, 4, 4>::Zero();
-  S norm_[M];
+  S norm_[M];  // of each row (factor(), ratio_test())
+  bool norms_ready_ = false;
   S tol_[M];
   bool in_w_[M];
   int factored_ = 0;  // leading working rows whose Q, L rows are current
+  Mat4 lu_;           // from_basis's factors of g_w (lu4)
+  int perm_[4] = {0, 1, 2, 3};
+  bool basis_factored_ = false;  // lu_ holds the factors of the working rows
 };
 
 }  // namespace detail
