@@ -408,12 +408,14 @@ class ActiveSetSolver {
   // kViolated names the most violated row outside W in (row, side).
   Verdict certify(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
     const int n = rows.vars(), m = num_active_;
-    // Each pass shrinks the error of w by about eps cond(E_W E_W'), from eps |v| to the rounding
-    // of w: one pass for ordinary data, up to a few dozen when |v| exceeds the bounds by 1e300.
-    // Stop when W holds or a pass no longer halves the residual.
+    // w as the search left it (products_ are its products): for ordinary data W holds there and
+    // nothing is refined or recomputed. Otherwise each refinement pass shrinks the error of w by
+    // about eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data,
+    // up to a few dozen when |v| exceeds the bounds by 1e300. Stop when W holds or a pass no
+    // longer halves the residual.
     S last = std::numeric_limits<S>::infinity();
+    bool refined = false;
     for (int pass = 0;; ++pass) {
-      polish(rows, lo, hi);
       for (int j = 0; j < n; ++j)
         if (!std::isfinite(w_[j])) return Verdict::kResidual;
       rows.magnitudes(w_, mag_);
@@ -427,8 +429,10 @@ class ActiveSetSolver {
         worst = std::fmax(worst, r);
       }
       if (at_bounds) break;
-      if (!(worst < last / 2) || pass >= kMaxPolish) return Verdict::kResidual;
-      last = worst;
+      if (!(worst < last / 2) || pass > kMaxPolish) return Verdict::kResidual;
+      if (refined) last = worst;
+      polish(rows, lo, hi);
+      refined = true;
     }
     S lmax = 0;
     for (int k = 0; k < m; ++k) lmax = std::fmax(lmax, std::fabs(lambda_[k]));
@@ -439,7 +443,7 @@ class ActiveSetSolver {
     }
     S worst = 0;
     side = 0;
-    rows.products(w_, products_);
+    if (refined) rows.products(w_, products_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
