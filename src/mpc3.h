@@ -105,6 +105,14 @@ MPC3_API void mpc3_options_paper(mpc3_options *options);
 /* A short English name of a status, never NULL. */
 MPC3_API const char *mpc3_status_name(int status);
 
+/* sizeof of the public structs as this library was compiled, in this order: mpc3_options,
+ * mpc3_polytope, mpc3_scale_factor_result, mpc3_keepout_options, mpc3_step_info. Writes the
+ * first min(capacity, MPC3_NUM_STRUCTS) (sizes_out may be NULL when capacity is 0) and returns
+ * MPC3_NUM_STRUCTS. A caller built against another mpc3.h (the structs have grown) finds the
+ * difference here instead of in corrupted memory; the Python package checks it at load. */
+#define MPC3_NUM_STRUCTS 5
+MPC3_API int mpc3_struct_sizes(int *sizes_out, int capacity);
+
 /* ---- Chebyshev / ICC operators (n = 1..16) --------------------------------------------------
  * nodes: n+1 (descending); T, beta, gamma: (n+1)x(n+1), row k = the operator at node k; T_start:
  * n+1, T at tau = -1 (beta and gamma vanish there: they are integrals from -1); weights: n+1

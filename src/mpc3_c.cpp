@@ -212,6 +212,14 @@ const char* mpc3_status_name(int s) {
   }
 }
 
+int mpc3_struct_sizes(int* sizes_out, int capacity) {
+  const int sizes[MPC3_NUM_STRUCTS] = {
+      int(sizeof(mpc3_options)), int(sizeof(mpc3_polytope)), int(sizeof(mpc3_scale_factor_result)),
+      int(sizeof(mpc3_keepout_options)), int(sizeof(mpc3_step_info))};
+  for (int i = 0; i < capacity && i < MPC3_NUM_STRUCTS && sizes_out; ++i) sizes_out[i] = sizes[i];
+  return MPC3_NUM_STRUCTS;
+}
+
 int mpc3_operators_supported(int n) { return n >= 1 && n <= mpc3::capi::kMaxOperatorOrder; }
 
 mpc3_status mpc3_operators(int n, double* nodes, double* T, double* T_start, double* beta,

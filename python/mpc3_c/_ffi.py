@@ -136,8 +136,34 @@ def load() -> Tuple[cffi.FFI, Any]:
                 lib = ffi.dlopen(str(library))
             except OSError as exc:
                 raise LibraryNotFoundError(f"cannot load {library}: {exc}") from exc
+            check_struct_sizes(ffi, lib, library, header)
             _loaded = (ffi, lib, library, header)
     return _loaded[0], _loaded[1]
+
+
+# mpc3_struct_sizes' order (mpc3.h)
+_STRUCTS = ("mpc3_options", "mpc3_polytope", "mpc3_scale_factor_result", "mpc3_keepout_options",
+            "mpc3_step_info")
+
+
+def check_struct_sizes(ffi: cffi.FFI, lib: Any, library: Path, header: Path) -> None:
+    """Refuse a library whose structs differ from the header's (built from another mpc3.h): cffi
+    would lay the arguments out by the header, and the library read past them."""
+    try:
+        count = int(lib.mpc3_struct_sizes(ffi.NULL, 0))
+    except AttributeError as exc:
+        raise LibraryNotFoundError(
+            f"{library} has no mpc3_struct_sizes (it was built before {header}); rebuild it (pip install .)"
+        ) from exc
+    sizes = ffi.new("int[]", max(count, 1))
+    lib.mpc3_struct_sizes(sizes, count)
+    for i, name in enumerate(_STRUCTS):
+        if i >= count or int(sizes[i]) != ffi.sizeof(name):
+            built = int(sizes[i]) if i < count else "absent"
+            raise LibraryNotFoundError(
+                f"{library} and {header} disagree on sizeof({name}): {built} in the library, "
+                f"{ffi.sizeof(name)} in the header; rebuild the library from this header (pip install .)"
+            )
 
 
 def ffi() -> cffi.FFI:

@@ -108,6 +108,33 @@ def test_library_override_by_environment(tmp_path):
     assert "MPC3_LIBRARY" in out.stderr and "LibraryNotFoundError" in out.stderr
 
 
+def test_a_header_whose_structs_differ_from_the_library_is_refused(tmp_path):
+    # The library as built, and a header in which mpc3_step_info has grown by one int (what a
+    # stale libmpc3_c.so against a newer mpc3.h looks like): loading must fail, naming the struct.
+    text = mpc3_c.header_path().read_text()
+    assert sizeof_of("mpc3_step_info") == _ffi.ffi().sizeof("mpc3_step_info")
+    grown = text.replace("int plan_age;", "int plan_age;\n  int added_later;", 1)
+    assert grown != text
+    header = tmp_path / "mpc3.h"
+    header.write_text(grown)
+    code = "import mpc3_c; mpc3_c.supported_sizes()"
+    env = dict(os.environ, MPC3_LIBRARY=str(mpc3_c.library_path()), MPC3_HEADER=str(header))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         cwd=tmp_path)
+    assert out.returncode != 0
+    assert "LibraryNotFoundError" in out.stderr and "sizeof(mpc3_step_info)" in out.stderr
+    header.write_text(text)  # the same header as a file of its own loads
+    subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                   cwd=tmp_path, check=True)
+
+
+def sizeof_of(name):
+    ffi, lib = _ffi.load()
+    sizes = ffi.new("int[]", int(lib.MPC3_NUM_STRUCTS))
+    assert lib.mpc3_struct_sizes(sizes, len(sizes)) == len(sizes) == len(_ffi._STRUCTS)
+    return int(sizes[_ffi._STRUCTS.index(name)])
+
+
 def test_check_call_maps_c_argument_errors_to_value_error():
     with _raises(ValueError, "MPC3_INVALID_DATA", "somewhere"):
         check_call(int(Status.INVALID_DATA), "somewhere")
