@@ -94,6 +94,9 @@ struct MpcBase {
   virtual int rows() const = 0;
   virtual mpc3_status configure(const mpc3_options& o) = 0;
   virtual void reset() = 0;
+  virtual mpc3_status set_limits(const double*, const double*, const double*, const double*) {
+    return MPC3_INVALID_DATA;
+  }
   virtual mpc3_status step(const double* x, const double* v, const double* xt, const double* vt,
                            double* u, int* iterations) = 0;
   virtual mpc3_status plan(double* coefficients, double* slack) const = 0;
@@ -164,6 +167,10 @@ struct ControllerImpl final : MpcBase {
   mpc3_step_info last{0, 0, 0, 0, 0};  // of the last step that got past the argument checks
 
   int keepout_capacity() const override { return K; }
+  mpc3_status set_limits(const double* u_min, const double* u_max, const double* v_min,
+                         const double* v_max) override {
+    return to_c(c.set_limits(axes<Q>(u_min), axes<Q>(u_max), axes<Q>(v_min), axes<Q>(v_max)));
+  }
   int keepout_obstacles() const override { return c.keepout().enabled ? num_obstacles : 0; }
   mpc3_status set_keepout(const mpc3_keepout_options& co, const Poly& ch, const Poly* obs,
                           int n) override {

@@ -134,6 +134,13 @@ MPC3_API void mpc3_controller_destroy(mpc3_controller *controller);
 /* Rebuilds the constants for new options (never on the hot path). On failure nothing changes. */
 MPC3_API mpc3_status mpc3_controller_configure(mpc3_controller *controller,
                                                const mpc3_options *options);
+/* New control and velocity limits (q each, none NULL; +-inf for none), everything else as
+ * configured: only the rows' bounds change (no factorisation, the warm start kept), cheap enough
+ * for a limit that follows the mode or the distance every step. Hard stays hard and soft stays
+ * soft. MPC3_INVALID_DATA (nothing changed) for NaN, min > max, min = +inf or max = -inf. */
+MPC3_API mpc3_status mpc3_controller_set_limits(mpc3_controller *controller, const double *u_min,
+                                                const double *u_max, const double *v_min,
+                                                const double *v_max);
 /* Forgets the warm start. */
 MPC3_API void mpc3_controller_reset(mpc3_controller *controller);
 /* One control step: state and target per axis (q each; target_velocity may be NULL for zero).

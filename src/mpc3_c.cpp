@@ -253,6 +253,12 @@ mpc3_status mpc3_controller_configure(mpc3_controller* c, const mpc3_options* o)
   if (!o) return MPC3_NULL_ARGUMENT;
   return c->impl->configure(*o);
 }
+mpc3_status mpc3_controller_set_limits(mpc3_controller* c, const double* u_min, const double* u_max,
+                                       const double* v_min, const double* v_max) {
+  MPC3_CHECK_HANDLE(c);
+  if (!u_min || !u_max || !v_min || !v_max) return MPC3_NULL_ARGUMENT;
+  return c->impl->set_limits(u_min, u_max, v_min, v_max);
+}
 void mpc3_controller_reset(mpc3_controller* c) {
   if (c && live(c)) c->impl->reset();
 }

@@ -188,8 +188,8 @@ class BlockQp {
     Eigen::Matrix<double, NB, 3> vz = p.F;
     for (int k = 0; k < 3; ++k) lower_solve(l.data(), NB, NB, vz.col(k).data());
     vz_[a] = vz.template cast<S>();
-    lo_[a] = p.lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
-    hi_[a] = p.hi.cwiseProduct(scale).template cast<S>();
+    row_scale_[a] = scale.template cast<S>();
+    set_bounds(a, p.lo, p.hi);
     shift_[a] = p.v0_shift.cwiseProduct(scale).template cast<S>();
     sqrt_rho_ = S(std::sqrt(rho));
     if constexpr (K > 0) {
@@ -204,6 +204,14 @@ class BlockQp {
       }
     }
     rows_.num_coupled_ = 0;
+  }
+
+  // New bounds of axis a's rows (before the state's shift, as AxisProblem::lo, hi), the rows
+  // unchanged: no factorisation, and the working set stays as warm as after a state change.
+  void set_bounds(int a, const Eigen::Matrix<double, RB, 1>& lo, const Eigen::Matrix<double, RB, 1>& hi) {
+    const Eigen::Matrix<double, RB, 1> scale = row_scale_[a].template cast<double>();
+    lo_[a] = lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
+    hi_[a] = hi.cwiseProduct(scale).template cast<S>();
   }
 
   int num_coupled() const { return rows_.num_coupled_; }
@@ -295,6 +303,7 @@ class BlockQp {
   Eigen::Matrix<S, NB, NB, Eigen::RowMajor> rinv_t_[Q];
   Eigen::Matrix<S, NB, 3> vz_[Q];
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
+  Eigen::Matrix<S, RB, 1> row_scale_[Q];  // 1 / each row's norm before normalising (set_bounds)
   S v_[kVars];                   // L^-1 F z per axis, then the slack's 0
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
   Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];

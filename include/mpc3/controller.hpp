@@ -91,6 +91,24 @@ class Controller {
     return Status::kOptimal;
   }
 
+  // New control and velocity limits for the next steps, everything else as configured: only the
+  // rows' bounds change (no factorisation, the warm start kept), so a limit that depends on the
+  // mode or the distance can follow every step. Hard stays hard and soft stays soft (the
+  // softness is part of the rows). kInvalidData, and nothing changed, if the limits are invalid
+  // (NaN, min > max, min = +inf or max = -inf).
+  Status set_limits(const Axes& u_min, const Axes& u_max, const Axes& v_min, const Axes& v_max) {
+    Opts o = options_;
+    o.u_min = u_min, o.u_max = u_max, o.v_min = v_min, o.v_max = v_max;
+    if (!o.valid()) return Status::kInvalidData;
+    for (int a = 0; a < Q; ++a) {
+      Eigen::Matrix<double, kRowsPerAxis, 1> lo, hi;
+      Transcription::bounds(o, a, lo, hi);
+      qp_.set_bounds(a, lo, hi);
+    }
+    options_ = o;
+    return Status::kOptimal;
+  }
+
   Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
               const Axes& target_velocity = Axes::Zero()) {
     Result r;

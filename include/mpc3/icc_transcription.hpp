@@ -107,22 +107,34 @@ struct IccTranscription {
     detail::add_form(Dz, K, Dz, h * wv, c0);
     p.F = F, p.cost0 = c0;
 
+    const double sv = phys ? 1 : h;
+    for (int r = 0; r < kRowsPerAxis; ++r) {
+      const bool vel = r >= kVelocityRow0;
+      p.v0_shift(r) = vel ? -sv : 0;  // velocity rows bound beta alpha by v_max - v0
+      p.softness(r) = vel ? double(o.v_softness(a)) : double(o.u_softness(a));
+    }
+    bounds(o, a, p.lo, p.hi);
+    return p;
+  }
+
+  // The rows' bounds of axis a from o's limits (before the state's shift): what a change of the
+  // limits alone changes (Controller::set_limits).
+  template <int Q, typename Scalar>
+  static void bounds(const Options<Q, Scalar>& o, int a, Eigen::Matrix<double, kRowsPerAxis, 1>& lo,
+                     Eigen::Matrix<double, kRowsPerAxis, 1>& hi) {
+    const bool phys = o.units == Units::kPhysical;
+    const double h = double(o.horizon) / 2;
     const double su = phys ? 1 : h * h, sv = phys ? 1 : h;
     const double inf = std::numeric_limits<double>::infinity();
     for (int r = 0; r < kRowsPerAxis; ++r) {
       const bool vel = r >= kVelocityRow0;
-      const double lo = vel ? double(o.v_min(a)) : double(o.u_min(a));
-      const double hi = vel ? double(o.v_max(a)) : double(o.u_max(a));
-      p.lo(r) = (vel ? sv : su) * lo;
-      p.hi(r) = (vel ? sv : su) * hi;
-      p.v0_shift(r) = vel ? -sv : 0;  // velocity rows bound beta alpha by v_max - v0
-      p.softness(r) = vel ? double(o.v_softness(a)) : double(o.u_softness(a));
+      lo(r) = (vel ? sv : su) * (vel ? double(o.v_min(a)) : double(o.u_min(a)));
+      hi(r) = (vel ? sv : su) * (vel ? double(o.v_max(a)) : double(o.u_max(a)));
     }
     const bool nodes_only = o.constraint_points == ConstraintPoints::kNodes;
-    if (nodes_only) p.lo(kAppliedRow) = -inf, p.hi(kAppliedRow) = inf;
+    if (nodes_only) lo(kAppliedRow) = -inf, hi(kAppliedRow) = inf;
     if (nodes_only || !(o.control_period > 0))
-      p.lo(kSampleVelocityRow) = -inf, p.hi(kSampleVelocityRow) = inf;
-    return p;
+      lo(kSampleVelocityRow) = -inf, hi(kSampleVelocityRow) = inf;
   }
 };
 

@@ -8,7 +8,9 @@ from typing import Any, Dict, List, NamedTuple, Optional, Tuple
 import numpy as np
 
 from . import _ffi
-from ._options import COptions, Options, Status, check_call, merge_options, to_status
+from ._options import (
+    COptions, Options, Status, check_call, merge_options, normalized_limits, to_status,
+)
 from ._validate import (
     as_float_array,
     as_int,
@@ -462,6 +464,24 @@ class Controller(_Mpc):
     def configure(self, options: Optional[Options] = None, **kwargs: Any) -> None:
         super().configure(options, **kwargs)
         self._has_plan = False  # a plan of the old horizon is not evaluated with the new one
+
+    def set_limits(self, *, u_min: Any = None, u_max: Any = None, v_min: Any = None,
+                   v_max: Any = None) -> None:
+        """New control and velocity limits (a scalar or q entries each; None keeps the current
+        one), everything else as configured. Only the rows' bounds change: no factorisation, and
+        the warm start is kept, so a limit may follow the mode or the distance every step
+        (:meth:`configure` rebuilds everything and starts cold). Hard stays hard and soft stays
+        soft (the softness is part of the rows). On any error nothing changes."""
+        given = dict(u_min=u_min, u_max=u_max, v_min=v_min, v_max=v_max)
+        new = merge_options(self._options, {k: v for k, v in given.items() if v is not None})
+        limits = normalized_limits(new, self._q)
+        ffi, lib = _ffi.load()
+        q = self._q
+        arrays = [np.ascontiguousarray(np.broadcast_to(limits[k], (q,)), dtype=np.float64)
+                  for k in ("u_min", "u_max", "v_min", "v_max")]
+        check_call(lib.mpc3_controller_set_limits(self._h(), *[_dbl(ffi, a) for a in arrays]),
+                   "Controller.set_limits")
+        self._options = new
 
     def step(
         self,

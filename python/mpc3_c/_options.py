@@ -284,8 +284,15 @@ def normalized(options: Options, q: Optional[int]) -> _Normalized:
     arrays: Dict[str, np.ndarray] = {}
     for name in ("control_weight", "position_weight", "velocity_weight", "u_softness", "v_softness"):
         arrays[name] = per_axis(getattr(o, name), name, q, minimum=0.0)
+    arrays.update(normalized_limits(o, q))
+    return _Normalized(scalars, arrays)
+
+
+def normalized_limits(options: Options, q: Optional[int]) -> Dict[str, np.ndarray]:
+    """Checked u_min, u_max, v_min, v_max as float64 arrays (1 or q entries each)."""
+    arrays: Dict[str, np.ndarray] = {}
     for name in ("u_min", "u_max", "v_min", "v_max"):
-        arrays[name] = per_axis(getattr(o, name), name, q, allow_inf=True)
+        arrays[name] = per_axis(getattr(options, name), name, q, allow_inf=True)
     for lo_name, hi_name in (("u_min", "u_max"), ("v_min", "v_max")):
         lo, hi = arrays[lo_name], arrays[hi_name]
         if np.isposinf(lo).any():
@@ -303,7 +310,7 @@ def normalized(options: Options, q: Optional[int]) -> _Normalized:
                 f"{lo_name} must be <= {hi_name}, got {lo_name}={_entry(lo, i):g} > "
                 f"{hi_name}={_entry(hi, i):g}" + (f" on axis {i}" if bad.size > 1 else "")
             )
-    return _Normalized(scalars, arrays)
+    return arrays
 
 
 def _entry(array: np.ndarray, i: int) -> float:

@@ -1,6 +1,7 @@
 # C++ tests: one program each, printf output ending in "N passed, N failed", exit code 0 on success.
 set(MPC3_CPP_TESTS test_chebyshev test_active_set test_controller test_discrete test_scale_factor
-                   test_keepout test_sample_period test_moving_obstacle test_robustness)
+                   test_keepout test_sample_period test_moving_obstacle test_robustness
+                   test_set_limits)
 foreach(t IN LISTS MPC3_CPP_TESTS)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE mpc3::mpc3)

@@ -16,7 +16,7 @@ endfunction()
 
 # The host's C++ tests, same sources (double; test_controller also runs Controller<3,3,float>).
 foreach(t test_chebyshev test_active_set test_controller test_discrete test_keepout test_sample_period
-          test_moving_obstacle test_robustness)
+          test_moving_obstacle test_robustness test_set_limits)
   mpc3_m7_test(m7_${t} SOURCES ${host_tests}/${t}.cpp)
   add_test(NAME m7_${t} COMMAND m7_${t})
   set_tests_properties(m7_${t} PROPERTIES TIMEOUT ${MPC3_M7_TEST_TIMEOUT}

@@ -653,3 +653,53 @@ def test_sample_mean_control_is_the_plans_mean_over_the_period():
     with Controller(3, 3, horizon=10.0, control_period=1.0, applied_control="start") as c:
         r = c.step(x, v, goal)
         np.testing.assert_allclose(r.control, c.evaluate(0.0)[2], rtol=1e-12, atol=1e-15)
+
+
+# ---- set_limits: the bounds-only update ------------------------------------------------------
+def test_set_limits_is_configure_with_those_limits():
+    a, b = Controller(N, Q, **OPTS), Controller(N, Q, **OPTS)
+    limits = dict(u_min=-0.2, u_max=np.linspace(0.1, 0.4, Q), v_min=-np.inf, v_max=0.3)
+    a.set_limits(**limits)
+    b.configure(**limits)
+    assert a.options == b.options
+    for scale in (0.5, 1.0, 3.0):
+        a.reset(), b.reset()
+        _same_step(a.step(*_state(scale=scale)), b.step(*_state(scale=scale)))
+    a.set_limits(u_max=0.3)  # None keeps the others
+    assert a.options.u_min == -0.2 and a.options.u_max == 0.3 and a.options.v_max == 0.3
+
+
+def test_set_limits_refuses_bad_limits_and_changes_nothing():
+    a, b = Controller(N, Q, **OPTS), Controller(N, Q, **OPTS)
+    _same_step(a.step(*_state()), b.step(*_state()))
+    for bad, names in [
+        (dict(u_min=np.nan), ("u_min",)),
+        (dict(v_min=0.6), ("v_min", "v_max")),
+        (dict(u_max=-np.inf), ("u_max",)),
+        (dict(v_min=[0.1] * (Q + 1)), ("v_min",)),
+        (dict(u_min="x"), ("u_min",)),
+    ]:
+        with pytest.raises((ValueError, TypeError)) as info:
+            a.set_limits(**bad)
+        assert all(n in str(info.value) for n in names), info.value
+    assert a.options == b.options
+    _same_step(a.step(*_state()), b.step(*_state()))  # the warm start and the limits as they were
+
+
+def test_limits_changed_every_step_hold_in_a_zero_order_hold_loop():
+    ts = 0.5
+    ctl = Controller(N, Q, horizon=6.0, control_period=ts, u_min=-0.3, u_max=0.3, v_min=-0.5,
+                     v_max=0.5, u_softness=0.0, v_softness=0.0)
+    rng = np.random.default_rng(4)
+    x, v = np.linspace(2.0, -1.0, Q), np.zeros(Q)
+    worst = -np.inf
+    for _ in range(80):
+        ulim = rng.uniform(0.1, 0.4, Q)
+        vlim = np.maximum(np.abs(v) + 0.02, rng.uniform(0.2, 0.6, Q))
+        ctl.set_limits(u_min=-ulim, u_max=ulim, v_min=-vlim, v_max=vlim)
+        r = ctl.step(x, v, np.zeros(Q))
+        assert r.status is Status.OPTIMAL
+        x, v = x + ts * v + 0.5 * ts * ts * r.control, v + ts * r.control
+        worst = max(worst, np.max(np.abs(r.control) / ulim - 1), np.max(np.abs(v) / vlim - 1))
+    assert worst <= 1e-12
+    assert np.linalg.norm(x) < 1e-2
