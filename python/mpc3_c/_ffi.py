@@ -153,7 +153,8 @@ def check_struct_sizes(ffi: cffi.FFI, lib: Any, library: Path, header: Path) -> 
         count = int(lib.mpc3_struct_sizes(ffi.NULL, 0))
     except AttributeError as exc:
         raise LibraryNotFoundError(
-            f"{library} has no mpc3_struct_sizes (it was built before {header}); rebuild it (pip install .)"
+            f"{library} has no mpc3_struct_sizes (it was built before {header}); "
+            "rebuild it (pip install .)"
         ) from exc
     sizes = ffi.new("int[]", max(count, 1))
     lib.mpc3_struct_sizes(sizes, count)
@@ -162,7 +163,8 @@ def check_struct_sizes(ffi: cffi.FFI, lib: Any, library: Path, header: Path) -> 
             built = int(sizes[i]) if i < count else "absent"
             raise LibraryNotFoundError(
                 f"{library} and {header} disagree on sizeof({name}): {built} in the library, "
-                f"{ffi.sizeof(name)} in the header; rebuild the library from this header (pip install .)"
+                f"{ffi.sizeof(name)} in the header; rebuild the library from this header "
+                "(pip install .)"
             )
 
 
