@@ -13,6 +13,8 @@ string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}" MPC3_TO
 option(MPC3_BUILD_C_API "Build the C API shared library (libmpc3_c)" ON)
 option(MPC3_BUILD_TESTS "Build the C++ tests" ${MPC3_TOP_LEVEL})
 option(MPC3_BUILD_BENCHMARKS "Build the benchmark programs" ${MPC3_TOP_LEVEL})
+option(MPC3_BUILD_FUZZERS "Build the libFuzzer targets (clang; fuzz/)" OFF)
+option(MPC3_WERROR "Warnings are errors (MPC3_WARNINGS) in the C API, the tests and the fuzzers" ON)
 
 # The sizes compiled into the C API: every order with every axis count. Each size is its own
 # translation unit (README, "Sizes"); MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g.
@@ -35,6 +37,9 @@ target_link_libraries(mpc3 INTERFACE Eigen3::Eigen)
 target_compile_features(mpc3 INTERFACE cxx_std_17)
 
 set(MPC3_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(MPC3_WERROR)
+  list(APPEND MPC3_WARNINGS -Werror)
+endif()
 
 # ---- cross build for the Cortex-M7 (toolchains/cortex-m7.cmake) -----------------------------
 # Only the header-only core, the QEMU emulator target (firmware/qemu) and the tests that run on it
@@ -114,10 +119,13 @@ if(MPC3_BUILD_C_API)
                                           VISIBILITY_INLINES_HIDDEN ON)
 endif()
 
-# ---- tests and benchmarks --------------------------------------------------------------------
+# ---- tests, fuzzers and benchmarks ---------------------------------------------------------------
 if(MPC3_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+if(MPC3_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(MPC3_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

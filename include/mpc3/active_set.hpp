@@ -47,12 +47,12 @@ struct SolverTolerances;
 template <>
 struct SolverTolerances<double> {
   static constexpr double feasibility = 1e-9;   // relative to the row's larger finite bound
-  static constexpr double pivot = 1e-12;       // relative to |e_j|^2
+  static constexpr double pivot = 1e-6;  // |e_j|^2 below which a pivot is recomputed (append)
 };
 template <>
 struct SolverTolerances<float> {
   static constexpr float feasibility = 2e-5f;
-  static constexpr float pivot = 1e-6f;
+  static constexpr float pivot = 1e-3f;
 };
 
 template <typename Rows>
@@ -85,12 +85,19 @@ class ActiveSetSolver {
   int num_active() const { return num_active_; }
 
   // Solve for the shift v (length vars(); nullptr: zero) and the row bounds lo, hi (length rows();
-  // +-infinity allowed, finite v and lo <= hi checked by the caller). On kOptimal, w() is the
-  // solution. On any other status W is cleared. Every loop is bounded: at most max_iterations
-  // active-set changes, each O(rows vars).
-  Status solve(const Rows& rows, const S* v, const S* lo, const S* hi) {
+  // +-infinity allowed, finite v and lo <= hi checked by the caller). scale (nullptr: the larger
+  // finite bound) is each row's own size, to which its feasibility tolerance is relative: a
+  // caller whose bounds are a limit plus a state-dependent shift (v_max - v0) passes the limit's,
+  // so that a large v0 does not loosen the limit (the shift's rounding is allowed for apart),
+  // times scale_factor.
+  // On kOptimal, w() is the solution. On any other status W is cleared. Every loop is bounded:
+  // at most max_iterations active-set changes, each O(rows vars).
+  Status solve(const Rows& rows, const S* v, const S* lo, const S* hi, const S* scale = nullptr,
+               S scale_factor = 1) {
     iterations_ = 0;
     v_ = v;
+    scale_ = scale;
+    scale_factor_ = scale_factor;
     v_norm_ = 0;
     if (v)
       for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
@@ -100,7 +107,7 @@ class ActiveSetSolver {
     for (int k = 0; k < num_active_; ++k) vdot_[k] = shift_of(rows, row_[k], side_[k]);
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
       return fail(Status::kInfeasible);
-    bool refactored = false;
+    bool refactored = false, skip_search = false;
     int degenerate_run = 0, missed = 0;
     const int stall_limit = 2 * kMaxActive + 10;
     for (;;) {
@@ -124,7 +131,8 @@ class ActiveSetSolver {
       primal_from_multipliers(rows);
 
       int add_row = 0, add_side = 0;
-      most_violated(rows, lo, hi, noise_, add_row, add_side);
+      if (!skip_search) most_violated(rows, lo, hi, noise_, add_row, add_side);
+      skip_search = false;
       if (add_side == 0) {
         // Apparently optimal: certify (refine w on W, then every row against its own bounds).
         const Verdict c = certify(rows, lo, hi, add_row, add_side);
@@ -152,7 +160,13 @@ class ActiveSetSolver {
           const S tk = -lambda_[k] / ray_[k];
           if (blk < 0 || tk < t) t = tk, blk = k;
         }
-        if (blk < 0) return fail(Status::kInfeasible);
+        if (blk < 0) {
+          if (farkas(rows, lo, hi, add_row, add_side)) return fail(Status::kInfeasible);
+          // The bounds are consistent: the row only looked violated through the rounding of
+          // u (large v). Certify what there is instead of adding it.
+          skip_search = true;
+          break;
+        }
         for (int k = 0; k < num_active_; ++k) lambda_[k] += t * ray_[k];
         lambda_new += t;
         degenerate_run = t > 0 ? 0 : degenerate_run + 1;
@@ -160,7 +174,7 @@ class ActiveSetSolver {
         if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
         if (degenerate_run > stall_limit) return fail(Status::kStalled);
       }
-      lambda_[num_active_ - 1] = lambda_new;
+      if (!skip_search) lambda_[num_active_ - 1] = lambda_new;
       if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
     }
   }
@@ -179,8 +193,6 @@ class ActiveSetSolver {
   enum : std::uint8_t { kUpper = 1, kLower = 2 };
   enum class Verdict { kCertified, kViolated, kResidual };
   static constexpr S eps() { return std::numeric_limits<S>::epsilon(); }
-  // Pivots below this (relative to |e_new|^2) are recomputed as an explicit distance (append).
-  static constexpr S kSuspect = S(1e-6);
   static constexpr int kMaxPolish = 40;  // refinement passes of the certificate (a bound)
 
   // lo = hi is an equality row unless its two sides differ (a soft row with lo = hi is two
@@ -197,6 +209,15 @@ class ActiveSetSolver {
   }
   // Rounding of one row product relative to sum_j |e_ij u_j| (a dot product of vars() terms).
   S rounding(const Rows& rows) const { return S(2) * S(rows.vars() + 2) * eps(); }
+  // The tolerance of row i at the magnitude mag of its product: feasibility relative to the
+  // row's size, plus the rounding of the product and of the (shifted) bounds, plus the least
+  // normal number (a limit of exactly 0 -- u_min = u_max = 0 -- has no size: its row is polished
+  // until the value underflows).
+  S tolerance(const Rows& rows, int i, const S* lo, const S* hi, S mag) const {
+    const S b = scale_of(lo[i], hi[i]), size = scale_ ? scale_[i] * scale_factor_ : b;
+    return SolverTolerances<S>::feasibility * size + rounding(rows) * (mag + b) +
+           16 * std::numeric_limits<S>::min();
+  }
   S shift_of(const Rows& rows, int row, int side) const {
     return v_ ? rows.dot(row, side == 0 ? 1 : side, v_) : S(0);
   }
@@ -241,6 +262,33 @@ class ActiveSetSolver {
     return true;
   }
 
+  // A dependent entering row with no blocking member: y = (1, ray_W) >= 0 on the inequality
+  // members combines the rows to (about) zero, so every feasible w has y'E w <= y'b. Infeasible
+  // only if that combined bound, computed from the bounds alone (no v), is negative beyond its
+  // rounding: the search's "violation" of the row carries the rounding of u, which for large v
+  // exceeds the bounds, and a row violated only by that had made a feasible problem infeasible.
+  // The combination itself is checked as a vector, r = e_new + sum_k ray_k e_k = 0 to rounding:
+  // with W full or ill-conditioned the ray is only as accurate as W's conditioning, and a
+  // combination of soft rows can never vanish (their slack entries add up), yet an inaccurate
+  // ray once made an all-soft (always feasible) problem "infeasible".
+  bool farkas(const Rows& rows, const S* lo, const S* hi, int row, int side) {
+    const int s = side == 0 ? 1 : side;
+    S beta = bound_of(s, lo[row], hi[row]), size = std::fabs(beta);
+    S length = 1 / rows.inv_norm(row);
+    for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
+    rows.axpy(row, s, 1, u_);
+    for (int k = 0; k < num_active_; ++k) {
+      const int sk = side_[k] == 0 ? 1 : side_[k];
+      const S b = ray_[k] * bound_of(sk, lo[row_[k]], hi[row_[k]]);
+      beta += b, size += std::fabs(b);
+      rows.axpy(row_[k], sk, ray_[k], u_);
+      length += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
+    }
+    S r = 0;
+    for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j]));
+    return r <= 64 * eps() * S(rows.vars()) * length && beta < -SolverTolerances<S>::feasibility * size;
+  }
+
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
   S L(int i, int j) const { return l_[i * (i - 1) / 2 + j]; }
 
@@ -255,22 +303,31 @@ class ActiveSetSolver {
     S pivot = nrm;
     for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
     const bool full = m >= rows.vars();
-    if (full || !(pivot > kSuspect * nrm)) {
+    if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) {
       for (int k = 0; k < m; ++k) ray_[k] = work_[k];
       backward(ray_);  // G^-1 r = L^-T D^-1 y
       for (int k = 0; k < m; ++k) ray_[k] = -ray_[k];
       // A small pivot is a difference of nearly equal terms whose rounding grows with the
       // conditioning of W: it let a tenth row into a 9-dimensional span (multipliers 1e16,
       // a wrong "optimum"). The distance of e_new from span(W) computed as a vector,
-      // |e_new + sum_k ray_k e_k|^2, is accurate to the rounding of that sum; it decides.
+      // r = e_new + sum_k ray_k e_k, is accurate to the rounding of that sum, and decides: the
+      // row is dependent only if |r| is within that rounding. (A fixed angle would do worse the
+      // other way: rows 5e-9 rad apart with bounds 3e-5 apart were "parallel", hence
+      // infeasible, although points 4e3 out held both.)
       if (!full) {
         for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
         rows.axpy(row, s, 1, u_);
-        for (int k = 0; k < m; ++k) rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray_[k], u_);
+        S size = std::sqrt(nrm);
+        for (int k = 0; k < m; ++k) {
+          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray_[k], u_);
+          size += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
+        }
         pivot = 0;
         for (int j = 0; j < rows.vars(); ++j) pivot += u_[j] * u_[j];
+        const S noise = 64 * eps() * S(rows.vars()) * size;
+        if (!(pivot > noise * noise) || !std::isfinite(pivot)) return false;
       }
-      if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) return false;
+      if (full || !(pivot > 0)) return false;
     }
     if (m > 0)
       for (int k = 0; k < m; ++k) L(m, k) = work_[k] / d_[k];
@@ -377,7 +434,7 @@ class ActiveSetSolver {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
       const S c = products_[i], d = rows.shared(i, w_), inv = rows.inv_norm(i);
-      const S tol = SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) + extra / inv;
+      const S tol = tolerance(rows, i, lo, hi, 0) + extra / inv;
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
       if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
       if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
@@ -422,8 +479,7 @@ class ActiveSetSolver {
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
-        at_bounds = at_bounds && r <= SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) +
-                                          rounding(rows) * mag_[i];
+        at_bounds = at_bounds && r <= tolerance(rows, i, lo, hi, mag_[i]);
         worst = std::fmax(worst, r);
       }
       if (at_bounds) break;
@@ -443,7 +499,7 @@ class ActiveSetSolver {
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
-      const S tol = SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) + rounding(rows) * mag_[i];
+      const S tol = tolerance(rows, i, lo, hi, mag_[i]);
       const S c = products_[i], d = rows.shared(i, w_);
       const S up = c + d - hi[i], dn = d - c + lo[i], inv = rows.inv_norm(i);
       if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
@@ -466,7 +522,9 @@ class ActiveSetSolver {
   S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
   S u_[kMaxVars];
   S w_[kMaxVars];
-  const S* v_ = nullptr;  // during solve()
+  const S* v_ = nullptr;      // during solve()
+  const S* scale_ = nullptr;  // during solve()
+  S scale_factor_ = 1;
   S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];

@@ -190,6 +190,11 @@ class BlockQp {
     vz_[a] = vz.template cast<S>();
     lo_[a] = p.lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
     hi_[a] = p.hi.cwiseProduct(scale).template cast<S>();
+    for (int r = 0; r < RB; ++r) {  // the limits' own size (the tolerance of a row, not v0's)
+      const double lo_r = std::isfinite(p.lo(r)) ? std::fabs(p.lo(r)) : 0.0;
+      const double hi_r = std::isfinite(p.hi(r)) ? std::fabs(p.hi(r)) : 0.0;
+      limit_[a * RB + r] = S(std::fmax(lo_r, hi_r) * scale(r));
+    }
     shift_[a] = p.v0_shift.cwiseProduct(scale).template cast<S>();
     sqrt_rho_ = S(std::sqrt(rho));
     if constexpr (K > 0) {
@@ -207,6 +212,14 @@ class BlockQp {
   }
 
   int num_coupled() const { return rows_.num_coupled_; }
+
+  // After scaling: a nonzero bound that fell below the smallest normal number.
+  bool bounds_underflow() const {
+    for (int i = 0; i < rows_.rows(); ++i)
+      for (S b : {b_lo_[i], b_hi_[i]})
+        if (b != 0 && std::fabs(b) < std::numeric_limits<S>::min()) return true;
+    return false;
+  }
 
   // Withdraw every coupled row (and drop them from the warm start).
   void clear_coupled() {
@@ -228,6 +241,7 @@ class BlockQp {
     rows_.coupled_[j] = c / n;
     rows_.coupled_soft_[j] = soft / n;
     coupled_lo_[j] = lo / n;
+    limit_[kBlockRows + j] = std::fabs(lo / n);
     ++rows_.num_coupled_;
     return true;
   }
@@ -276,7 +290,12 @@ class BlockQp {
         b_lo_[kBlockRows + j] = coupled_lo_[j] * down;
         b_hi_[kBlockRows + j] = std::numeric_limits<S>::infinity();
       }
-    const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_);
+    if (e != 0 && bounds_underflow()) {  // scaled bounds that vanish are another problem
+      solver_.reset();
+      return Status::kNumericalFailure;
+    }
+    // each row's size for its tolerance: the limit (scaled with z), a coupled row's bound
+    const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_, limit_, down);
     if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
     const S up = std::ldexp(S(1), e);
@@ -297,6 +316,8 @@ class BlockQp {
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
   S v_[kVars];                   // L^-1 F z per axis, then the slack's 0
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
+  S limit_[kRows];  // each row's size for its tolerance: |limit| normalised like its bounds
+                    // (not v_max - v0), a coupled row's |bound|
   Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;

@@ -12,8 +12,9 @@
 
 namespace mpc3 {
 
-// Rows provider over a dense transformed row matrix M = A L^-T (row-major); both sides of a row
-// are the same row.
+// Rows provider over a dense transformed row matrix M = A L^-T (row-major), each row scaled to
+// unit norm (the bounds are scaled with it by DenseQp): an ill-scaled H puts entries of 1e150 in
+// M, whose squares would overflow. Both sides of a row are the same row.
 template <int MaxVars, int MaxRows, typename S>
 class DenseRows {
  public:
@@ -26,14 +27,29 @@ class DenseRows {
   S* row(int i) { return m_ + i * MaxVars; }
   const S* row(int i) const { return m_ + i * MaxVars; }
   void resize(int vars, int rows) { vars_ = vars, rows_ = rows; }
-  // After the rows are written: their norms (a zero row is never violated, so any value works).
-  void update_norms() {
+  // After the rows are written: scale each to unit norm (computed without overflow) and keep
+  // the factor for the bounds. False if an entry is not finite. A zero row stays zero.
+  bool normalize() {
     for (int i = 0; i < rows_; ++i) {
-      const S n = std::sqrt(inner(i, 1, i, 1));
-      inv_norm_[i] = n > 0 ? 1 / n : 1;
+      S* r = row(i);
+      S big = 0;
+      for (int j = 0; j < vars_; ++j) big = std::fmax(big, std::fabs(r[j]));
+      if (!std::isfinite(big)) return false;
+      S sum = 0;
+      for (int j = 0; j < vars_ && big > 0; ++j) sum += (r[j] / big) * (r[j] / big);
+      const S n = big * std::sqrt(sum);
+      if (!(n > 0)) {
+        row_scale_[i] = 1;
+        continue;
+      }
+      for (int j = 0; j < vars_; ++j) r[j] /= n;  // not * (1 / n): 1 / n may be subnormal
+      row_scale_[i] = 1 / n;
     }
+    return true;
   }
-  S inv_norm(int i) const { return inv_norm_[i]; }
+  // 1 / the row's norm before normalize() (the bounds' factor; 1 for a zero row).
+  S row_scale(int i) const { return row_scale_[i]; }
+  S inv_norm(int) const { return 1; }
   S shared(int, const S*) const { return 0; }
   void products(const S* u, S* out) const {
     for (int i = 0; i < rows_; ++i) out[i] = dot(i, 1, u);
@@ -69,7 +85,7 @@ class DenseRows {
  private:
   int vars_ = 0, rows_ = 0;
   S m_[MaxRows * MaxVars];
-  S inv_norm_[MaxRows > 0 ? MaxRows : 1];
+  S row_scale_[MaxRows > 0 ? MaxRows : 1];
 };
 
 template <int MaxVars, int MaxRows, typename S = double>
@@ -104,15 +120,24 @@ class DenseQp {
     for (int i = 0; i < vars; ++i)
       for (int j = 0; j < vars; ++j) work_l_[i * MaxVars + j] = H[i * vars + j];
     if (!cholesky_in_place(work_l_, vars, MaxVars, S(1e2) * eps())) return Status::kInvalidData;
+    // M row i = L^-1 a_i, normalised. An ill-scaled H can make an entry overflow: every row is
+    // checked before anything is stored, so that a failure leaves the previous problem intact.
+    for (int i = 0; i < rows; ++i) {
+      for (int j = 0; j < vars; ++j) v_[j] = A[i * vars + j];
+      lower_solve(work_l_, vars, MaxVars, v_);
+      for (int j = 0; j < vars; ++j)
+        if (!std::isfinite(v_[j])) return Status::kInvalidData;
+    }
     for (int i = 0; i < vars * MaxVars; ++i) l_[i] = work_l_[i];
     vars_ = vars, rows_ = rows;
     rows_m_.resize(vars, rows);
-    for (int i = 0; i < rows; ++i) {  // M row i = L^-1 a_i
+    for (int i = 0; i < rows * vars; ++i) a_[i] = A[i];
+    for (int i = 0; i < rows; ++i) {
       S* m = rows_m_.row(i);
       for (int j = 0; j < vars; ++j) m[j] = A[i * vars + j];
       lower_solve(l_, vars, MaxVars, m);
     }
-    rows_m_.update_norms();
+    rows_m_.normalize();
     solver_.reset();
     return Status::kOptimal;
   }
@@ -141,26 +166,37 @@ class DenseQp {
     const S down = std::ldexp(S(1), -e);
     for (int j = 0; j < vars_; ++j) v_[j] = f[j] * down;
     lower_solve(l_, vars_, MaxVars, v_);  // v = L^-1 f
-    const S *blo = lo, *bhi = hi;
-    if (e != 0) {
-      for (int i = 0; i < rows_; ++i) lo_[i] = lo[i] * down, hi_[i] = hi[i] * down;
-      blo = lo_, bhi = hi_;
+    for (int i = 0; i < rows_; ++i) {  // the bounds of the normalised rows (+-inf stays)
+      lo_[i] = lo[i] * down * rows_m_.row_scale(i);
+      hi_[i] = hi[i] * down * rows_m_.row_scale(i);
+      // A bound that underflows is another problem (x = 0 for an equality far from 0): refuse.
+      if (underflows(lo[i], lo_[i]) || underflows(hi[i], hi_[i])) {
+        solver_.reset();
+        return Status::kNumericalFailure;
+      }
     }
-    const Status s = solver_.solve(rows_m_, v_, blo, bhi);
+    const Status s = solver_.solve(rows_m_, v_, lo_, hi_);
     if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
     const S up = std::ldexp(S(1), e);
     for (int j = 0; j < vars_; ++j) work_x_[j] = w[j];
     lower_transpose_solve(l_, vars_, MaxVars, work_x_);  // x = L^-T w
+    // The solver certified the rows in w; x = L^-T w adds the rounding of that solve, about
+    // eps cond(L) |x|. A row that sees only small components of an x with huge ones (H nearly
+    // singular, f large) is then off by far more than its bound allows: check the rows as given.
+    if (!rows_hold(work_x_, lo_, hi_)) {
+      solver_.reset();
+      return Status::kNumericalFailure;
+    }
     for (int j = 0; j < vars_; ++j)
       if (!std::isfinite(work_x_[j] * up)) {
         solver_.reset();
         return Status::kNumericalFailure;
       }
     for (int j = 0; j < vars_; ++j) x[j] = work_x_[j] * up;
-    if (lambda) {
+    if (lambda) {  // back to the rows as given: lambda_i |m_i| = lambda_i / row_scale_i
       solver_.multipliers(rows_, lambda);
-      for (int i = 0; i < rows_; ++i) lambda[i] *= up;
+      for (int i = 0; i < rows_; ++i) lambda[i] = lambda[i] * rows_m_.row_scale(i) * up;
     }
     return s;
   }
@@ -168,10 +204,32 @@ class DenseQp {
  private:
   static constexpr S eps() { return std::numeric_limits<S>::epsilon(); }
   static constexpr S inf() { return std::numeric_limits<S>::infinity(); }
+  // a_i . x (x scaled by down, like the bounds) within the bounds of the normalised rows
+  // (lo_, hi_ hold them times row_scale_i): 1e-9 of the larger finite bound plus the rounding of
+  // the product.
+  bool rows_hold(const S* x, const S* lo, const S* hi) const {
+    const S rounding = S(4) * S(vars_ + 2) * eps();
+    for (int i = 0; i < rows_; ++i) {
+      const S k = rows_m_.row_scale(i);
+      S ax = 0, mag = 0;
+      for (int j = 0; j < vars_; ++j) {
+        const S t = a_[i * vars_ + j] * k * x[j];
+        ax += t, mag += std::fabs(t);
+      }
+      const S l = std::isfinite(lo[i]) ? std::fabs(lo[i]) : S(0), h = std::isfinite(hi[i]) ? std::fabs(hi[i]) : S(0);
+      const S tol = SolverTolerances<S>::feasibility * (l > h ? l : h) + rounding * mag;
+      if (ax > hi[i] + tol || ax < lo[i] - tol || !std::isfinite(ax)) return false;
+    }
+    return true;
+  }
+  static bool underflows(S given, S scaled) {
+    return given != 0 && std::fabs(scaled) < std::numeric_limits<S>::min();
+  }
 
   int vars_ = 0, rows_ = 0;
   S l_[MaxVars * MaxVars];
   S work_l_[MaxVars * MaxVars];
+  S a_[MaxRows * MaxVars > 0 ? MaxRows * MaxVars : 1];  // the rows as given (the final check)
   S v_[MaxVars];
   S work_x_[MaxVars];
   S lo_[MaxRows > 0 ? MaxRows : 1], hi_[MaxRows > 0 ? MaxRows : 1];

@@ -271,6 +271,57 @@ void fallback_start_control() {
   }
 }
 
+// Found by fuzz/fuzz_controller.
+// A speed of 2.6e9 against a hard |v| <= 1.02 (a soft, unbounded u can brake it): the velocity
+// rows' bounds are v_max - v0, and a tolerance relative to them (1e-9 of 2.6e9) accepted a plan
+// 1.44 m/s over the limit. Rows are now checked relative to the limit itself plus the rounding
+// of the shift.
+void fuzz_large_speed_hard_velocity_limit() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 0.500103;
+  o.control_weight(0) = 0, o.position_weight(0) = 3.98437, o.velocity_weight(0) = 0;
+  o.u_min(0) = -0.190392, o.u_max(0) = 0.190392, o.u_softness(0) = 0.999987;
+  o.v_min(0) = -1.02, o.v_max(0) = 1.02;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.constraint_points = mpc3::ConstraintPoints::kNodes;
+  o.applied_control = mpc3::AppliedControl::kStart;
+  o.control_period = 0.500103;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const auto r = c.step(Eigen::Matrix<double, 1, 1>(2.62353e10), Eigen::Matrix<double, 1, 1>(2.60295e9),
+                        Eigen::Matrix<double, 1, 1>(-2.40488e10));
+  if (r.status == mpc3::Status::kOptimal) {
+    const mpc3::ChebyshevOperators<3, double> ops;
+    // within the limit plus the rounding of v0 + (v - v0) with terms of 1e10 (6e-4 here)
+    const double rounding = 64 * 2.2e-16 * (2.60295e9 + c.plan().alpha.cwiseAbs().sum() / (o.horizon / 2));
+    for (int k = 0; k <= 3; ++k) {
+      const double v = c.plan().velocity(o.horizon / 2 * (ops.nodes(k) + 1))(0);
+      if (!CHECK(std::fabs(v) <= 1.02 + rounding)) std::printf("    v = %.17g (rounding %g)\n", v, rounding);
+    }
+  }
+}
+
+// Every limit soft (always feasible), almost no cost (Wv = 5.6e-9), a full and ill-conditioned
+// working set: its dual ray, only as accurate as that conditioning, had no negative entry, and
+// the step was kInfeasible. Infeasibility now also needs the ray's combination of the rows to
+// vanish as a vector (a combination of soft rows never does).
+void fuzz_all_soft_is_never_infeasible() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 0.50000039581209421;
+  o.control_weight(0) = 0, o.position_weight(0) = 0, o.velocity_weight(0) = 5.5879354476928711e-09;
+  o.u_min(0) = -1.0060744553245604, o.u_max(0) = 1.0060744553245604, o.u_softness(0) = 0.99999999976716936;
+  o.v_min(0) = -1.0001373270060867e-11, o.v_max(0) = 1.0001373270060867e-11, o.v_softness(0) = 0.18039215682074428;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.units = mpc3::Units::kTau;
+  o.control_period = 0.50000036600974829;
+  o.warm_start = false;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const auto r = c.step(Eigen::Matrix<double, 1, 1>(2.9999084458686411), Eigen::Matrix<double, 1, 1>(0.29999999986030162),
+                        Eigen::Matrix<double, 1, 1>(2.9999996772967279));
+  CHECK(r.status != mpc3::Status::kInfeasible);
+}
+
 }  // namespace
 
 int main() {
@@ -279,5 +330,7 @@ int main() {
   magnitude_sweep();
   fallback_previous_plan();
   fallback_start_control();
+  fuzz_large_speed_hard_velocity_limit();
+  fuzz_all_soft_is_never_infeasible();
   return check::summary("test_robustness");
 }

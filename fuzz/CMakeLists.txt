@@ -1,0 +1,51 @@
+# libFuzzer targets (docs/robustness.md): Debian's clang with -fsanitize=fuzzer,address,undefined.
+# Configured from the top level with -DMPC3_BUILD_FUZZERS=ON and CMAKE_CXX_COMPILER=clang++ (see
+# the Makefile's fuzz and fuzz-smoke targets). Each target's seed corpus is fuzz/corpus/<name>/.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "the fuzzers need clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
+set(MPC3_FUZZ_FLAGS -g -O2 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
+                    -fno-sanitize-recover=all)
+set(MPC3_FUZZ_COMPILE_ONLY -g -O2 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+                           -fno-sanitize-recover=all)
+
+function(mpc3_fuzzer name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE mpc3)
+  target_compile_options(${name} PRIVATE ${MPC3_FUZZ_FLAGS} ${MPC3_WARNINGS} -Wno-conversion)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
+
+mpc3_fuzzer(fuzz_dense_qp)
+mpc3_fuzzer(fuzz_controller)
+mpc3_fuzzer(fuzz_scale_factor)
+
+# The C API with two controller sizes and one discrete size of its own (the library's size grid
+# would take minutes to build with sanitizers), instrumented like the harness.
+set(fuzz_sizes "MPC3_CONTROLLER_SIZE(3, 3)\nMPC3_CONTROLLER_SIZE(3, 1)\nMPC3_DISCRETE_SIZE(5, 1)\n")
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mpc3_sizes.inc CONTENT "${fuzz_sizes}")
+set(capi_sources ${PROJECT_SOURCE_DIR}/src/mpc3_c.cpp ${PROJECT_SOURCE_DIR}/src/scale_factor_c.cpp)
+foreach(nq 3_3 3_1)
+  string(REPLACE "_" ";" pair ${nq})
+  list(GET pair 0 n)
+  list(GET pair 1 q)
+  add_library(fuzz_controller_${nq} OBJECT ${PROJECT_SOURCE_DIR}/src/controller_instance.cpp)
+  target_compile_definitions(fuzz_controller_${nq} PRIVATE MPC3_N=${n} MPC3_Q=${q})
+  list(APPEND capi_objects fuzz_controller_${nq})
+endforeach()
+add_library(fuzz_discrete_5_1 OBJECT ${PROJECT_SOURCE_DIR}/src/discrete_instance.cpp)
+target_compile_definitions(fuzz_discrete_5_1 PRIVATE MPC3_P=5 MPC3_Q=1)
+list(APPEND capi_objects fuzz_discrete_5_1)
+add_library(fuzz_capi_lib STATIC ${capi_sources})
+foreach(t IN LISTS capi_objects ITEMS fuzz_capi_lib)
+  target_link_libraries(${t} PRIVATE mpc3)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_options(${t} PRIVATE ${MPC3_FUZZ_COMPILE_ONLY} -fno-exceptions -fno-rtti ${MPC3_WARNINGS})
+endforeach()
+foreach(obj IN LISTS capi_objects)
+  target_sources(fuzz_capi_lib PRIVATE $<TARGET_OBJECTS:${obj}>)
+endforeach()
+mpc3_fuzzer(fuzz_capi)
+target_include_directories(fuzz_capi PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_capi PRIVATE fuzz_capi_lib)

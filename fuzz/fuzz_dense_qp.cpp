@@ -1,0 +1,255 @@
+// libFuzzer target: the dense active-set QP solver (DenseQp over ActiveSetSolver). From the bytes:
+// a problem of up to 8 variables and 16 rows with data of every magnitude (H = B B' + delta I, or
+// raw and possibly indefinite, asymmetric or non-finite), then a few solves with moving f and
+// bounds (warm starts), some of them invalid. Properties:
+//  * kOptimal satisfies the KKT conditions in long double: primal feasibility and complementarity
+//    to 1e-9 of each row's bound plus the rounding of its value, stationarity relative to the size
+//    of its terms, multipliers of the right sign;
+//  * kInfeasible is confirmed by an independent Phase-1 LP (no point within 1e-7 of every row);
+//  * an invalid setup or solve returns kInvalidData and changes nothing: a twin solver that never
+//    saw it gives bitwise the same results afterwards;
+//  * at most max_iterations active-set changes (the cap holds).
+#include <mpc3/dense_qp.hpp>
+
+#include <initializer_list>
+
+#include "fuzz_support.hpp"
+
+namespace {
+
+constexpr int kV = 8, kR = 16;
+using Qp = mpc3::DenseQp<kV, kR, double>;
+const double inf = std::numeric_limits<double>::infinity();
+
+struct Problem {
+  int n = 0, m = 0;
+  double H[kV * kV], A[kR * kV], f[kV], lo[kR], hi[kR];
+};
+
+void make_h(fuzz::Input& in, Problem& p) {
+  if (in.chance(20)) {  // raw: anything, the setup must judge it
+    for (int i = 0; i < p.n * p.n; ++i) p.H[i] = in.chance(8) ? in.real(-300, 300, true) : in.moderate(3);
+    return;
+  }
+  double B[kV * kV];
+  const double scale = in.chance(32) ? in.real(-100, 100) : 1.0;
+  for (int i = 0; i < p.n * p.n; ++i) B[i] = in.moderate(2);
+  const double delta = in.chance(32) ? in.real(-12, 0) : 0.1;
+  for (int i = 0; i < p.n; ++i)
+    for (int j = 0; j < p.n; ++j) {
+      double s = i == j ? delta : 0;
+      for (int k = 0; k < p.n; ++k) s += B[i * p.n + k] * B[j * p.n + k];
+      p.H[i * p.n + j] = scale * s;
+    }
+}
+
+void make_rows(fuzz::Input& in, Problem& p) {
+  for (int i = 0; i < p.m; ++i) {
+    const int copy = in.chance(24) && i > 0 ? in.range(0, i - 1) : -1;  // a repeated or scaled row
+    const double c = copy >= 0 ? in.moderate(3) : 0;
+    for (int j = 0; j < p.n; ++j)
+      p.A[i * p.n + j] = copy >= 0 ? c * p.A[copy * p.n + j] : (in.chance(40) ? 0.0 : in.moderate(2));
+  }
+}
+
+void make_bounds(fuzz::Input& in, Problem& p) {
+  const double mag = in.chance(48) ? in.real(-12, 300) : 2.0;
+  for (int j = 0; j < p.n; ++j) p.f[j] = in.chance(8) ? in.real(-300, 300) : mag * (2 * in.unit() - 1);
+  for (int i = 0; i < p.m; ++i) {
+    double a = in.moderate(2), b = in.moderate(2);
+    if (a > b) std::swap(a, b);
+    const int kind = in.range(0, 9);
+    p.lo[i] = kind == 0 ? -inf : a;
+    p.hi[i] = kind == 1 ? inf : b;
+    if (kind == 2) p.hi[i] = p.lo[i];  // an equality
+    if (kind == 3) p.lo[i] = p.hi[i] = 0;
+    if (kind == 4) p.lo[i] = -inf, p.hi[i] = in.real(-12, 12) * (in.chance(128) ? -1 : 1);
+  }
+}
+
+// One of: NaN in f or a bound, lo > hi, lo = +inf, hi = -inf.
+void spoil_solve(fuzz::Input& in, Problem& p, double* f, double* lo, double* hi) {
+  for (int j = 0; j < p.n; ++j) f[j] = p.f[j];
+  for (int i = 0; i < p.m; ++i) lo[i] = p.lo[i], hi[i] = p.hi[i];
+  const int kind = in.range(0, p.m > 0 ? 4 : 0);
+  if (kind == 0) f[in.range(0, p.n - 1)] = in.chance(128) ? std::nan("") : inf;
+  if (kind > 0) {
+    const int i = in.range(0, p.m - 1);
+    if (kind == 1) lo[i] = std::nan("");
+    if (kind == 2) lo[i] = hi[i] + 1 + std::fabs(hi[i]);
+    if (kind == 3) lo[i] = inf;
+    if (kind == 4) hi[i] = -inf;
+    if (kind == 2 && !std::isfinite(lo[i])) lo[i] = std::nan("");  // hi = inf: any NaN will do
+  }
+}
+
+// H = L L' in long double (false if not positive definite).
+bool cholesky(const Problem& p, long double* l) {
+  for (int i = 0; i < p.n * p.n; ++i) l[i] = p.H[i];
+  for (int j = 0; j < p.n; ++j) {
+    long double d = l[j * p.n + j];
+    for (int k = 0; k < j; ++k) d -= l[j * p.n + k] * l[j * p.n + k];
+    if (!(d > 0)) return false;
+    d = std::sqrt(d);
+    l[j * p.n + j] = d;
+    for (int i = j + 1; i < p.n; ++i) {
+      long double s = l[i * p.n + j];
+      for (int k = 0; k < j; ++k) s -= l[i * p.n + k] * l[j * p.n + k];
+      l[i * p.n + j] = s / d;
+    }
+    for (int k = j + 1; k < p.n; ++k) l[j * p.n + k] = 0;
+  }
+  return true;
+}
+
+void check_kkt(const Problem& p, const double* x, const double* lam) {
+  using L = long double;
+  // The solver certifies row i as m_i . w in the transformed variable w = L'x (m_i = L^-1 a_i),
+  // to 1e-9 of the bound plus the rounding of sum_j |m_ij w_j|; x = L^-T w adds the rounding of
+  // that solve, about eps cond(L) |x|. Both are allowed (with room), nothing else.
+  L l[kV * kV], w[kV];
+  L spread = 1, dmin = 1;
+  if (cholesky(p, l)) {
+    L dmax = 0;
+    dmin = std::numeric_limits<L>::infinity();
+    for (int j = 0; j < p.n; ++j) dmax = std::fmax(dmax, l[j * p.n + j]), dmin = std::fmin(dmin, l[j * p.n + j]);
+    spread = dmax / dmin;
+  } else {
+    spread = 1e16L;
+  }
+  for (int j = 0; j < p.n; ++j) {  // w = L' x
+    w[j] = 0;
+    for (int k = j; k < p.n; ++k) w[j] += l[k * p.n + j] * x[k];
+  }
+  const L eps = std::numeric_limits<double>::epsilon();
+  // DenseQp scales data beyond 2^256 down by 2^e: its underflow threshold grows by 2^e
+  double big = 0;
+  for (int j = 0; j < p.n; ++j) big = std::fmax(big, std::fabs(p.f[j]));
+  for (int i = 0; i < p.m; ++i)
+    for (double b : {p.lo[i], p.hi[i]})
+      if (std::isfinite(b)) big = std::fmax(big, std::fabs(b));
+  const L tiny = std::ldexp((L)std::numeric_limits<double>::min(), mpc3::power_of_two_exponent(big));
+  L fmax = 0, hx = 0;
+  for (int j = 0; j < p.n; ++j) fmax = std::fmax(fmax, std::fabs((L)p.f[j]));
+  for (int i = 0; i < p.m; ++i) {
+    L ax = 0, mag = 0, mt = 0, m[kV];
+    for (int j = 0; j < p.n; ++j) ax += (L)p.A[i * p.n + j] * x[j], mag += std::fabs((L)p.A[i * p.n + j] * x[j]);
+    for (int j = 0; j < p.n; ++j) {  // m = L^-1 a_i
+      m[j] = p.A[i * p.n + j];
+      for (int k = 0; k < j; ++k) m[j] -= l[j * p.n + k] * m[k];
+      m[j] /= l[j * p.n + j];
+      mt += std::fabs(m[j] * w[j]);
+    }
+    const L scale = std::fmax(std::isfinite(p.lo[i]) ? std::fabs(p.lo[i]) : 0.0, std::isfinite(p.hi[i]) ? std::fabs(p.hi[i]) : 0.0);
+    L arow = 0;
+    for (int j = 0; j < p.n; ++j) arow += std::fabs((L)p.A[i * p.n + j]);
+    const L tol = 2e-9L * scale + 64 * eps * (p.n + 2) * (mt + spread * mag) +
+                  arow * tiny * (1 + 1 / dmin);  // x, w = L'x underflow
+    FUZZ_CHECK(ax <= p.hi[i] + tol && ax >= p.lo[i] - tol, "row %d: %.17Lg not in [%.17g, %.17g]", i, ax, p.lo[i], p.hi[i]);
+    FUZZ_CHECK(!(lam[i] > 0) || std::isfinite(p.hi[i]), "row %d: multiplier %g > 0 at hi = inf", i, lam[i]);
+    FUZZ_CHECK(!(lam[i] < 0) || std::isfinite(p.lo[i]), "row %d: multiplier %g < 0 at lo = -inf", i, lam[i]);
+    if (lam[i] > 0 && p.lo[i] != p.hi[i]) FUZZ_CHECK(ax >= p.hi[i] - tol - 1e-7L * (p.hi[i] - p.lo[i]), "row %d: lambda > 0 off the upper bound", i);
+    if (lam[i] < 0 && p.lo[i] != p.hi[i]) FUZZ_CHECK(ax <= p.lo[i] + tol + 1e-7L * (p.hi[i] - p.lo[i]), "row %d: lambda < 0 off the lower bound", i);
+  }
+  // stationarity, column by column and normwise (the multipliers of nearly parallel active rows
+  // are only as accurate as their conditioning allows, and their error spreads across columns)
+  L g[kV], mag[kV];
+  for (int j = 0; j < p.n; ++j) {
+    L hrow = 0;
+    g[j] = p.f[j], mag[j] = std::fabs((L)p.f[j]);
+    for (int k = 0; k < p.n; ++k) {
+      g[j] += (L)p.H[j * p.n + k] * x[k], mag[j] += std::fabs((L)p.H[j * p.n + k] * x[k]);
+      hrow += std::fabs((L)p.H[j * p.n + k]);
+    }
+    for (int i = 0; i < p.m; ++i) g[j] += (L)p.A[i * p.n + j] * lam[i], mag[j] += std::fabs((L)p.A[i * p.n + j] * lam[i]);
+    mag[j] += hrow * tiny * (1 + 1 / dmin);  // x itself underflows below that
+    hx = std::fmax(hx, mag[j]);
+  }
+  for (int j = 0; j < p.n; ++j)
+    FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + 1e-12L * hx, "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
+  (void)hx;
+}
+
+// Reported infeasible: no point of the box |x_j| <= R holds every row with a margin, R a million
+// times the size of the data (the unconstrained minimiser, the bounds over their row norms).
+// Rows whose angle to the others is below the solver's pivot tolerance (1e-6 rad) count as
+// parallel: their only common points, if any, lie farther out than that.
+void check_infeasible(const Problem& p) {
+  long double l[kV * kV], x[kV], size = 1, scale = 1;
+  if (cholesky(p, l)) {  // x = -H^-1 f
+    for (int j = 0; j < p.n; ++j) {
+      x[j] = -(long double)p.f[j];
+      for (int k = 0; k < j; ++k) x[j] -= l[j * p.n + k] * x[k];
+      x[j] /= l[j * p.n + j];
+    }
+    for (int j = p.n - 1; j >= 0; --j) {
+      for (int k = j + 1; k < p.n; ++k) x[j] -= l[k * p.n + j] * x[k];
+      x[j] /= l[j * p.n + j];
+      size = std::fmax(size, std::fabs(x[j]));
+    }
+  }
+  for (int i = 0; i < p.m; ++i) {
+    long double nrm = 0;
+    for (int j = 0; j < p.n; ++j) nrm += (long double)p.A[i * p.n + j] * p.A[i * p.n + j];
+    nrm = std::sqrt(nrm);
+    const double bounds[2] = {p.lo[i], p.hi[i]};
+    for (double b : bounds)
+      if (std::isfinite(b)) {
+        scale = std::fmax(scale, std::fabs((long double)b));
+        if (nrm > 0) size = std::fmax(size, std::fabs((long double)b) / nrm);
+      }
+  }
+  const long double t = fuzz::least_violation<kV, kR>(p.n, p.m, p.A, p.lo, p.hi, 1e6L * size);
+  FUZZ_CHECK(!(t < -1e-7L * scale), "reported infeasible, but every row holds with margin %.3Lg", -t);
+}
+
+Qp qp, twin;
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  fuzz::Input in(data, size);
+  static Problem p;
+  p.n = in.range(1, kV);
+  p.m = in.range(0, kR);
+  make_h(in, p);
+  make_rows(in, p);
+  const mpc3::Status setup = qp.setup(p.n, p.m, p.H, p.A);
+  if (setup != mpc3::Status::kOptimal) {
+    FUZZ_CHECK(setup == mpc3::Status::kInvalidData, "setup: status %d", int(setup));
+    return 0;
+  }
+  twin.setup(p.n, p.m, p.H, p.A);
+  const int cap = in.chance(32) ? in.range(1, 20) : 1000;
+  qp.set_max_iterations(cap);
+  twin.set_max_iterations(cap);
+  double x[kV], lam[kR], xt[kV], lt[kR], f[kV], lo[kR], hi[kR];
+  for (int s = 0; s < 4 && !in.empty(); ++s) {
+    make_bounds(in, p);
+    if (in.chance(40)) {  // an invalid solve changes nothing (the twin does not see it)
+      spoil_solve(in, p, f, lo, hi);
+      FUZZ_CHECK(qp.solve(f, lo, hi, x, lam) == mpc3::Status::kInvalidData, "invalid solve accepted");
+    }
+    if (in.chance(16)) {  // an invalid setup changes nothing either
+      double bad[kV * kV];
+      for (int i = 0; i < p.n * p.n; ++i) bad[i] = p.H[i];
+      bad[in.range(0, p.n * p.n - 1)] = std::nan("");
+      FUZZ_CHECK(qp.setup(p.n, p.m, bad, p.A) == mpc3::Status::kInvalidData, "invalid setup accepted");
+    }
+    const mpc3::Status st = qp.solve(p.f, p.lo, p.hi, x, lam);
+    const mpc3::Status tw = twin.solve(p.f, p.lo, p.hi, xt, lt);
+    FUZZ_CHECK(st == tw, "status %d, twin %d", int(st), int(tw));
+    FUZZ_CHECK(qp.iterations() <= cap, "%d iterations over the cap %d", qp.iterations(), cap);
+    if (st == mpc3::Status::kOptimal) {
+      FUZZ_CHECK(std::memcmp(x, xt, sizeof(double) * p.n) == 0, "twin's x differs");
+      check_kkt(p, x, lam);
+    } else if (st == mpc3::Status::kInfeasible) {
+      check_infeasible(p);
+    } else {
+      FUZZ_CHECK(st == mpc3::Status::kIterationLimit || st == mpc3::Status::kStalled ||
+                     st == mpc3::Status::kNumericalFailure,
+                 "status %d", int(st));
+    }
+  }
+  return 0;
+}
