@@ -62,7 +62,9 @@ Eigen::Matrix<double, Q, 1> state(fuzz::Input& in, double scale, bool& bad) {
 
 // Worst excess over a hard limit (relative to the allowance): > 1 is a broken limit.
 // A limit of 0 (u_min = u_max = 0) has no size of its own: the solver polishes such a row until
-// its value underflows, which after the scaling of very large data (2^e) is min_normal 2^e.
+// its value is within the rounding of subnormal arithmetic, a few denorm_min, which after the
+// scaling of very large data (2^e) is a few denorm_min 2^e. (A floor of min_normal 2^e, 2^52
+// times larger, let a 1e-3 limit be broken by 5e-5 of it at |x| = 1e300.)
 template <int N, int Q, int K>
 double hard_excess(const mpc3::Controller<N, Q, double, K>& c, const typename mpc3::Controller<N, Q, double, K>::Result& r,
                    double zmax) {
@@ -70,7 +72,7 @@ double hard_excess(const mpc3::Controller<N, Q, double, K>& c, const typename mp
   const auto& p = c.plan();
   const mpc3::ChebyshevOperators<N, double> ops;
   const double h = o.horizon / 2, eps = std::numeric_limits<double>::epsilon();
-  const double floor = 1e6 * std::ldexp(std::numeric_limits<double>::min(), mpc3::power_of_two_exponent(zmax)) *
+  const double floor = 1e6 * std::ldexp(std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(zmax)) *
                        (1 + 1 / (h * h) + 1 / h + (o.control_period > 0 ? 1 / o.control_period : 0));
   double worst = 0;
   for (int a = 0; a < Q; ++a) {

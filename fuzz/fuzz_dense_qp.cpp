@@ -122,13 +122,14 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
     for (int k = j; k < p.n; ++k) w[j] += l[k * p.n + j] * x[k];
   }
   const L eps = std::numeric_limits<double>::epsilon();
-  // DenseQp scales data beyond 2^256 down by 2^e: its underflow threshold grows by 2^e
+  // DenseQp scales data beyond kLarge down by 2^e: the absolute rounding of its subnormal
+  // arithmetic (a few denorm_min) grows by 2^e
   double big = 0;
   for (int j = 0; j < p.n; ++j) big = std::fmax(big, std::fabs(p.f[j]));
   for (int i = 0; i < p.m; ++i)
     for (double b : {p.lo[i], p.hi[i]})
       if (std::isfinite(b)) big = std::fmax(big, std::fabs(b));
-  const L tiny = std::ldexp((L)std::numeric_limits<double>::min(), mpc3::power_of_two_exponent(big));
+  const L tiny = 64 * (p.n + 2) * std::ldexp((L)std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(big));
   L fmax = 0, hx = 0;
   for (int j = 0; j < p.n; ++j) fmax = std::fmax(fmax, std::fabs((L)p.f[j]));
   for (int i = 0; i < p.m; ++i) {
@@ -153,7 +154,7 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   }
   // stationarity, column by column and normwise (the multipliers of nearly parallel active rows
   // are only as accurate as their conditioning allows, and their error spreads across columns)
-  L g[kV], mag[kV];
+  L g[kV], mag[kV], under[kV];
   for (int j = 0; j < p.n; ++j) {
     L hrow = 0;
     g[j] = p.f[j], mag[j] = std::fabs((L)p.f[j]);
@@ -162,11 +163,11 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
       hrow += std::fabs((L)p.H[j * p.n + k]);
     }
     for (int i = 0; i < p.m; ++i) g[j] += (L)p.A[i * p.n + j] * lam[i], mag[j] += std::fabs((L)p.A[i * p.n + j] * lam[i]);
-    mag[j] += hrow * tiny * (1 + 1 / dmin);  // x itself underflows below that
+    under[j] = hrow * tiny * (1 + 1 / dmin);  // x itself is subnormal (absolute error) below that
     hx = std::fmax(hx, mag[j]);
   }
   for (int j = 0; j < p.n; ++j)
-    FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + 1e-12L * hx, "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
+    FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + 1e-12L * hx + under[j], "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
   (void)hx;
 }
 

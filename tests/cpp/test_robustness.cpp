@@ -201,6 +201,34 @@ void magnitude_sweep() {
   CHECK(total.broken == 0);
 }
 
+// A hard limit of exactly 0 (u_min = u_max = 0) has no size for a relative tolerance: the
+// certificate polishes its rows until their values are within the rounding of subnormal
+// arithmetic. At every magnitude 1e-300 ... 1e300 the step solves and u = 0 to that rounding
+// (a few denorm_min times the scaling 2^e: below 1e-20 at 1e300). Without an absolute floor most
+// magnitudes failed; with min_normal as the floor u reached 1.3e-20, and the same floor broke
+// the 1e-3 limits of the sweep above at 1e300.
+void zero_limit_at_every_magnitude() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 10;
+  o.u_min(0) = 0, o.u_max(0) = 0;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  int optimal = 0;
+  double worst = 0;
+  for (int e = -300; e <= 300; e += 4)
+    for (double sign : {1.0, -0.7}) {
+      const double m = sign * std::pow(10.0, e);
+      const auto r = c.step(Eigen::Matrix<double, 1, 1>(m), Eigen::Matrix<double, 1, 1>(0.3 * m),
+                            Eigen::Matrix<double, 1, 1>(0.0));
+      if (!CHECK(r.status == mpc3::Status::kOptimal)) std::printf("    x = %g: %s\n", m, mpc3::status_name(r.status));
+      if (r.status != mpc3::Status::kOptimal) continue;
+      ++optimal;
+      worst = std::fmax(worst, std::fabs(r.control(0)));
+    }
+  std::printf("zero limit: %d optimal, worst |u| %.2g\n", optimal, worst);
+  CHECK(worst <= 1e-20);
+}
+
 // Options::fallback: on a solver failure the last plan continued (its mean control over the
 // current period, k Ts after the plan), clamped to the control limits, until the horizon is used
 // up; then zero. The age counts the failed steps; a success resets it.
@@ -328,6 +356,7 @@ int main() {
   nearly_infeasible_hard_set();
   large_errors_small_limits();
   magnitude_sweep();
+  zero_limit_at_every_magnitude();
   fallback_previous_plan();
   fallback_start_control();
   fuzz_large_speed_hard_velocity_limit();
