@@ -477,16 +477,23 @@ class ActiveSetSolver {
       for (int j = 0; j < n; ++j)
         if (!std::isfinite(w_[j])) return Verdict::kResidual;
       rows.magnitudes(w_, mag_);
-      bool at_bounds = true;
+      bool at_bounds = true, exact = true;
       S worst = 0;
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
         at_bounds = at_bounds && r <= tolerance(rows, i, lo, hi, mag_[i]);
+        exact = exact && r <= tolerance(rows, i, lo, hi, 0);
         worst = std::fmax(worst, r);
       }
-      if (at_bounds) break;
-      if (!(worst < last / 2) || pass >= kMaxPolish) return Verdict::kResidual;
+      // Within the row's own tolerance: done. Within only the rounding of its product (a row
+      // whose terms cancel 1e7-fold, mag >> bound) a residual is still a broken limit in the
+      // original units (1.2e-8 of u_max, from the fuzzer): polish on while a pass halves it.
+      if (exact) break;
+      if (!(worst < last / 2) || pass >= kMaxPolish) {
+        if (at_bounds) break;
+        return Verdict::kResidual;
+      }
       last = worst;
     }
     S lmax = 0;

@@ -350,6 +350,43 @@ void fuzz_all_soft_is_never_infeasible() {
   CHECK(r.status != mpc3::Status::kInfeasible);
 }
 
+// A speed of 1.4e105 against hard |u| <= 0.011 (no control weight, kTau units, the sample
+// mean applied): every node's u row is in the working set, and row 0's transformed terms cancel
+// 5e6-fold (its product's rounding, 4.6e-8 of its bound, was the whole tolerance), so the
+// certificate stopped polishing with u(node 0) 1.2e-8 of the limit over it and reported kOptimal.
+// The active rows are now polished on to their own tolerance while a pass still halves the
+// residual.
+void fuzz_cancelling_row_polished_to_its_limit() {
+  static mpc3::Controller<8, 2> c;
+  mpc3::Options<2> o;
+  o.horizon = 15.869873046875;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.units = mpc3::Units::kTau;
+  o.constraint_points = mpc3::ConstraintPoints::kNodes;
+  o.applied_control = mpc3::AppliedControl::kSampleMean;
+  o.control_period = 13.069307212030594;
+  o.warm_start = false;
+  o.control_weight << 0, 1.0509822992607951;
+  o.position_weight << 1.046930137090385, 0.98699951171875;
+  o.velocity_weight << 0, 0;
+  o.u_min << -0.011037597423419357, 3.3646702838595953e-06;
+  o.u_max << 0.011037597423419357, 3.3646702838595953e-06;
+  o.v_min << -1.0199999997671694, -0.5296507351845503;
+  o.v_softness << 0, 0.99999999976716936;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector2d x(1.9411762962117791, 1.936873490922153), v(1.3681550850160418e+105, -0.18088235305622219),
+      xt(1.9411321235820651, 0.83961384370923042);
+  const auto r = c.step(x, v, xt, Eigen::Vector2d::Zero());
+  if (r.status == mpc3::Status::kOptimal) {
+    const mpc3::ChebyshevOperators<8, double> ops;
+    for (int k = 0; k <= 8; ++k) {
+      const double u = c.plan().control(o.horizon / 2 * (ops.nodes(k) + 1))(0);
+      if (!CHECK(std::fabs(u) <= 0.011037597423419357 * (1 + 1e-9)))
+        std::printf("    node %d: u = %.17g\n", k, u);
+    }
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -361,5 +398,6 @@ int main() {
   fallback_start_control();
   fuzz_large_speed_hard_velocity_limit();
   fuzz_all_soft_is_never_infeasible();
+  fuzz_cancelling_row_polished_to_its_limit();
   return check::summary("test_robustness");
 }
