@@ -82,6 +82,9 @@ class ActiveSetSolver {
   void set_max_iterations(int n) { max_iterations_ = n > 0 ? n : 1; }
   int max_iterations() const { return max_iterations_; }
   int iterations() const { return iterations_; }
+  // For a caller that returns before solve() (invalid data, a scaled bound that underflows):
+  // iterations() then counts this call's work, 0, not the previous solve's.
+  void clear_iterations() { iterations_ = 0; }
   int num_active() const { return num_active_; }
 
   // Solve for the shift v (length vars(); nullptr: zero) and the row bounds lo, hi (length rows();

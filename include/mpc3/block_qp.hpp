@@ -253,6 +253,7 @@ class BlockQp {
   Status solve_state(const Axes& position, const Axes& velocity, const Axes& target_position,
                      const Axes& target_velocity, bool warm_start, Eigen::Matrix<S, 3, Q>& z,
                      Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+    solver_.clear_iterations();
     z.row(0) = (position - target_position).transpose();
     z.row(1) = velocity.transpose();
     z.row(2) = target_velocity.transpose();
@@ -270,6 +271,7 @@ class BlockQp {
   // Very large z is scaled by a power of two first (scaling.hpp: the QP is homogeneous in z and
   // the bounds), so that nothing overflows; a solution that does not fit is kNumericalFailure.
   Status solve(const Eigen::Matrix<S, 3, Q>& z, Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+    solver_.clear_iterations();
     const int e = power_of_two_exponent(z.cwiseAbs().maxCoeff());
     const S down = std::ldexp(S(1), -e);
     for (int a = 0; a < Q; ++a) {

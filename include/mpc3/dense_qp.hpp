@@ -147,6 +147,7 @@ class DenseQp {
   // non-finite f give kInvalidData and change nothing. kOptimal only for a solution certified
   // against the bounds (active_set.hpp); a solution that overflows is kNumericalFailure.
   Status solve(const S* f, const S* lo, const S* hi, S* x, S* lambda = nullptr) {
+    solver_.clear_iterations();
     if (vars_ == 0 || !f || !x || (rows_ > 0 && (!lo || !hi))) return Status::kInvalidData;
     S big = 0;
     for (int j = 0; j < vars_; ++j) {

@@ -216,6 +216,14 @@ void fuzz_underflowing_bound() {
   CHECK(qp.setup(1, 1, H, A) == mpc3::Status::kOptimal);
   const mpc3::Status s = qp.solve(f, b, b, x);
   CHECK(s != mpc3::Status::kOptimal || std::fabs(A[0] * x[0] - b[0]) <= 1e-9 * b[0]);
+  // A solve refused before the solver runs counts no iterations (fuzz_dense_qp saw the previous
+  // solve's count, over its own cap): first one that adds the row, then the refused one.
+  const double free_lo[1] = {-inf}, below[1] = {-1}, zero_f[1] = {0};
+  CHECK(qp.solve(zero_f, free_lo, below, x) == mpc3::Status::kOptimal && qp.iterations() > 0);
+  if (s != mpc3::Status::kOptimal) {
+    CHECK(qp.solve(f, b, b, x) == s);
+    CHECK(qp.iterations() == 0);
+  }
 }
 
 // Rows 5e-9 rad apart with bounds 3e-5 apart: a fixed pivot tolerance (1e-12, an angle of 1e-6)
