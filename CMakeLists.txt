@@ -14,7 +14,9 @@ option(MPC3_BUILD_C_API "Build the C API shared library (libmpc3_c)" ON)
 option(MPC3_BUILD_TESTS "Build the C++ tests" ${MPC3_TOP_LEVEL})
 option(MPC3_BUILD_BENCHMARKS "Build the benchmark programs" ${MPC3_TOP_LEVEL})
 option(MPC3_BUILD_FUZZERS "Build the libFuzzer targets (clang; fuzz/)" OFF)
-option(MPC3_WERROR "Warnings are errors (MPC3_WARNINGS) in the C API, the tests and the fuzzers" ON)
+# Off by default: a pip user on another compiler (or a newer one, with new warnings) must still
+# get a library. make test's C++ build turns it on, so our own compiler stays warning-free.
+option(MPC3_WERROR "Warnings are errors (MPC3_WARNINGS) in the C API, the tests and the fuzzers" OFF)
 
 # The sizes compiled into the C API: every order with every axis count. Each size is its own
 # translation unit (README, "Sizes"); MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g.

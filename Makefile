@@ -141,9 +141,11 @@ install: venv
 
 # ---- tests --------------------------------------------------------------------------------
 # The C++ tests need only the header-only core: the C API library is built once, by pip.
+# Warnings are errors here (MPC3_WERROR, off for pip users): the host build stays warning-free.
 cpp-test: system
 	cmake -S "$(ROOT)" -B "$(BUILD_DIR)" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF
+	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF \
+	  -DMPC3_WERROR=ON
 	cmake --build "$(BUILD_DIR)" -j$(JOBS)
 	ctest --test-dir "$(BUILD_DIR)" --output-on-failure
 
