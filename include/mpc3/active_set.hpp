@@ -473,31 +473,35 @@ class ActiveSetSolver {
     const int n = rows.vars(), m = num_active_;
     // Each pass shrinks the error of w by about eps cond(E_W E_W'), from eps |v| to the rounding
     // of w: one pass for ordinary data, up to a few dozen when |v| exceeds the bounds by 1e300.
-    // Stop when W holds or a pass no longer halves the residual.
-    S last = std::numeric_limits<S>::infinity();
+    // Stop when W holds or a pass no longer halves any row's residual.
+    S last[kMaxActive];  // each row's residual after the previous pass
     for (int pass = 0;; ++pass) {
       polish(rows, lo, hi);
       for (int j = 0; j < n; ++j)
         if (!std::isfinite(w_[j])) return Verdict::kResidual;
       rows.magnitudes(w_, mag_);
-      bool at_bounds = true, exact = true;
-      S worst = 0;
+      bool at_bounds = true, exact = true, progress = false;
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
         at_bounds = at_bounds && r <= tolerance(rows, i, lo, hi, mag_[i]);
-        exact = exact && r <= tolerance(rows, i, lo, hi, 0);
-        worst = std::fmax(worst, r);
+        if (!(r <= tolerance(rows, i, lo, hi, 0))) {
+          exact = false;
+          progress = progress || pass == 0 || r < last[k] / 2;
+        }
+        last[k] = r;
       }
-      // Within the row's own tolerance: done. Within only the rounding of its product (a row
-      // whose terms cancel 1e7-fold, mag >> bound) a residual is still a broken limit in the
-      // original units (1.2e-8 of u_max, from the fuzzer): polish on while a pass halves it.
+      // Within the rows' own tolerances: done. Within only the rounding of a row's product (a
+      // row whose terms cancel 1e7-fold, mag >> bound) a residual is still a broken limit in the
+      // original units (1.2e-8 of u_max, from the fuzzer): polish on while a pass halves some
+      // row's residual. Per row, not the worst of them: a soft row of another axis, at its
+      // rounding floor (w of 61 against bounds of 1e-263), had stopped the passes while a hard
+      // row was still 3.5e-8 of its limit out.
       if (exact) break;
-      if (!(worst < last / 2) || pass >= kMaxPolish) {
+      if (!progress || pass >= kMaxPolish) {
         if (at_bounds) break;
         return Verdict::kResidual;
       }
-      last = worst;
     }
     S lmax = 0;
     for (int k = 0; k < m; ++k) lmax = std::fmax(lmax, std::fabs(lambda_[k]));

@@ -387,6 +387,38 @@ void fuzz_cancelling_row_polished_to_its_limit() {
   }
 }
 
+// Axis 0 at a speed of 5.9e261 (soft limits), axis 1 with a hard |u| <= 0.511: scaled by
+// 2^-869, axis 0's soft rows sit at their rounding floor (w of 61 against bounds of 1e-263) and
+// no pass could improve them, which stopped the polishing while axis 1's u row was still 3.5e-8
+// of its limit out: kOptimal with the limit broken. Polishing now goes on while any row improves.
+void fuzz_polish_stopped_by_another_axis() {
+  static mpc3::Controller<8, 2> c;
+  mpc3::Options<2> o;
+  o.horizon = 8.3838515933603048;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.constraint_points = mpc3::ConstraintPoints::kNodes;
+  o.control_period = 1.801230224125945;
+  o.control_weight << 0, 0;
+  o.position_weight << 1.9783400911837816, 0.093433831818401814;
+  o.velocity_weight << 2.1185653591528535, 0;
+  o.u_min << -0.46152455708011986, -0.51117683480493725;
+  o.u_max << inf, 0.51117683480493725;
+  o.u_softness << 0.35328922537155449, 0;
+  o.v_min << -inf, -0.83601174199022354;
+  o.v_softness << 0.11042832653038204, 0.11358493426814675;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector2d x(-1.2001235336065292, 0.80494696972891688), v(-5.8662332633975892e+261, -0.12001235336065291),
+      xt(0.80494696972891688, -3.3618765850551428e+27), vt(1.5033883608411998e+132, -0.23014837363734841);
+  const auto r = c.step(x, v, xt, vt);
+  if (r.status == mpc3::Status::kOptimal) {
+    const mpc3::ChebyshevOperators<8, double> ops;
+    for (int k = 0; k <= 8; ++k) {
+      const double u = c.plan().control(o.horizon / 2 * (ops.nodes(k) + 1))(1);
+      if (!CHECK(std::fabs(u) <= 0.51117683480493725 * (1 + 1e-9))) std::printf("    node %d: u = %.17g\n", k, u);
+    }
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -399,5 +431,6 @@ int main() {
   fuzz_large_speed_hard_velocity_limit();
   fuzz_all_soft_is_never_infeasible();
   fuzz_cancelling_row_polished_to_its_limit();
+  fuzz_polish_stopped_by_another_axis();
   return check::summary("test_robustness");
 }
