@@ -1,7 +1,9 @@
 # mpc3 — top-level entry points. Each target does all its set-up on a fresh Debian 12 machine
 # (run as root): system packages only when missing, a venv in .venv, `pip install .`.
 #
-#   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest
+#   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest, and
+#               a bounded fuzzing run (fuzz-smoke: each libFuzzer target 15 s from its seeds)
+#   make fuzz   the libFuzzer targets for longer (FUZZ_SECONDS each, default 600; fuzz/README.md)
 #   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
 #   make montecarlo  the docking application's 500-run Monte Carlo campaign (out/docking/montecarlo)
 #   make bench  mpc3 against DAQP, OSQP, quadprog and TinyMPC (from PyPI), native and Python
@@ -25,9 +27,11 @@ VPY         := $(VENV)/bin/python
 BUILD_DIR   ?= $(ROOT)/build
 JOBS        ?= 2
 
+# clang and its runtime libraries (libFuzzer; Debian 12's clang only recommends them) build the
+# fuzzers (fuzz/README.md).
 APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev \
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
-  qemu-system-arm teensy-loader-cli
+  qemu-system-arm teensy-loader-cli clang libclang-rt-14-dev
 PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja \
   tqdm dask distributed
 
@@ -48,9 +52,10 @@ export CMAKE_CXX_COMPILER_LAUNCHER := ccache
 export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
-.PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test
+.PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
+  fuzz fuzz-smoke fuzz-build
 
-test: install cpp-test m7-test py-test
+test: install cpp-test m7-test py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and
 # a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
@@ -158,6 +163,33 @@ m7-test: system
 
 py-test: install
 	cd "$(ROOT)" && "$(VPY)" -m pytest tests/py -q -rP
+
+# ---- fuzzing (fuzz/README.md) ---------------------------------------------------------------
+# libFuzzer needs clang; each target runs from its seed corpus in fuzz/corpus/<target>/ (fuzz/run.sh).
+# fuzz-smoke starts from the seeds alone each time (a fresh scratch corpus, a fixed libFuzzer seed);
+# fuzz goes on from what earlier long runs found ($(BUILD_DIR)/fuzz/runs/), with random seeds.
+# A property failure or sanitizer finding fails the target.
+FUZZERS       := fuzz_dense_qp fuzz_controller fuzz_scale_factor fuzz_capi
+FUZZ_SECONDS  ?= 600
+FUZZ_SMOKE_SECONDS ?= 15
+
+fuzz-build: system
+	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/fuzz" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_CXX_COMPILER=clang++ -DMPC3_BUILD_FUZZERS=ON -DMPC3_BUILD_TESTS=OFF \
+	  -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF -DMPC3_WERROR=ON
+	cmake --build "$(BUILD_DIR)/fuzz" -j$(JOBS) --target $(FUZZERS)
+
+# About a minute in all: the four targets one after the other, FUZZ_SMOKE_SECONDS each.
+fuzz-smoke: fuzz-build
+	rm -rf "$(BUILD_DIR)/fuzz/smoke"
+	for t in $(FUZZERS); do \
+	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_SMOKE_SECONDS) "$(BUILD_DIR)/fuzz/smoke/$$t" 1; \
+	done
+
+fuzz: fuzz-build
+	for t in $(FUZZERS); do \
+	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_SECONDS) "$(BUILD_DIR)/fuzz/runs/$$t"; \
+	done
 
 # ---- cleaning -----------------------------------------------------------------------------
 clean:

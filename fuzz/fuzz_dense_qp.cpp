@@ -149,8 +149,15 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
     FUZZ_CHECK(ax <= p.hi[i] + tol && ax >= p.lo[i] - tol, "row %d: %.17Lg not in [%.17g, %.17g]", i, ax, p.lo[i], p.hi[i]);
     FUZZ_CHECK(!(lam[i] > 0) || std::isfinite(p.hi[i]), "row %d: multiplier %g > 0 at hi = inf", i, lam[i]);
     FUZZ_CHECK(!(lam[i] < 0) || std::isfinite(p.lo[i]), "row %d: multiplier %g < 0 at lo = -inf", i, lam[i]);
-    if (lam[i] > 0 && p.lo[i] != p.hi[i]) FUZZ_CHECK(ax >= p.hi[i] - tol - 1e-7L * (p.hi[i] - p.lo[i]), "row %d: lambda > 0 off the upper bound", i);
-    if (lam[i] < 0 && p.lo[i] != p.hi[i]) FUZZ_CHECK(ax <= p.lo[i] + tol + 1e-7L * (p.hi[i] - p.lo[i]), "row %d: lambda < 0 off the lower bound", i);
+    // Complementarity: an active row is at its bound in w; x = L^-T w then moves each x_j by up
+    // to about eps cond(L) max|x| (the solve mixes the components), which a large a_ij turns into
+    // a gap: 2.8e-5 for a_i0 = 2.9e8, x_0 = 1e-9 next to x_1 = 0.12, cond(L) = 4e4. (Feasibility
+    // is checked above without it: DenseQp checks the rows as given after the back transformation.)
+    L xmax = 0;
+    for (int j = 0; j < p.n; ++j) xmax = std::fmax(xmax, std::fabs((L)x[j]));
+    const L gap = tol + 64 * eps * (p.n + 2) * spread * arow * xmax + 1e-7L * (p.hi[i] - p.lo[i]);
+    if (lam[i] > 0 && p.lo[i] != p.hi[i]) FUZZ_CHECK(ax >= p.hi[i] - gap, "row %d: lambda > 0 off the upper bound", i);
+    if (lam[i] < 0 && p.lo[i] != p.hi[i]) FUZZ_CHECK(ax <= p.lo[i] + gap, "row %d: lambda < 0 off the lower bound", i);
   }
   // stationarity, column by column and normwise (the multipliers of nearly parallel active rows
   // are only as accurate as their conditioning allows, and their error spreads across columns)
@@ -166,8 +173,11 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
     under[j] = hrow * tiny * (1 + 1 / dmin);  // x itself is subnormal (absolute error) below that
     hx = std::fmax(hx, mag[j]);
   }
+  // Normwise the attainable accuracy is eps cond(H) of the largest term (cond(H) ~ spread^2): H
+  // of cond 5e9 with f = 1e189 left 1.1e-6 of a column's terms, and a fixed 1e-12 failed that.
+  const L normwise = std::fmax(1e-12L, eps * spread * spread) * hx;
   for (int j = 0; j < p.n; ++j)
-    FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + 1e-12L * hx + under[j], "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
+    FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + normwise + under[j], "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
   (void)hx;
 }
 
