@@ -182,9 +182,12 @@ def test_c_null_pointers_are_refused_and_change_nothing():
     it = ffi.new("int *")
     info = ffi.new("mpc3_step_info *")
     step = lib.mpc3_controller_step
+    for j in range(q):
+        u[j] = 7.0  # a refused call writes no control
     for args in ((N, x, z, z, N, u, it), (c, N, z, z, N, u, it), (c, x, N, z, N, u, it),
                  (c, x, z, N, N, u, it), (c, x, z, z, N, N, it)):
         assert step(*args) == lib.MPC3_NULL_ARGUMENT
+    assert list(u) == [7.0] * q
     assert lib.mpc3_controller_configure(N, opts) == lib.MPC3_NULL_ARGUMENT
     assert lib.mpc3_controller_configure(c, N) == lib.MPC3_NULL_ARGUMENT
     assert lib.mpc3_controller_plan(c, N, N) == lib.MPC3_NULL_ARGUMENT
@@ -230,8 +233,9 @@ def test_c_foreign_handles_are_refused():
     assert lib.mpc3_qp_set_max_iterations(as_qp, 5) == lib.MPC3_INVALID_DATA
     x = ffi.new("double[]", [1.0] * q)
     z = ffi.new("double[]", q)
-    u = ffi.new("double[]", q)
+    u = ffi.new("double[]", [7.0] * q)
     assert lib.mpc3_controller_step(as_ctl, x, z, z, ffi.NULL, u, ffi.NULL) == lib.MPC3_INVALID_DATA
+    assert list(u) == [7.0] * q  # no control written
     assert lib.mpc3_controller_configure(as_ctl, opts) == lib.MPC3_INVALID_DATA
     assert lib.mpc3_controller_num_variables(as_ctl) == 0
     assert lib.mpc3_discrete_step(as_disc, x, z, z, ffi.NULL, u, ffi.NULL) == lib.MPC3_INVALID_DATA
