@@ -1,8 +1,9 @@
 # mpc3 — top-level entry points. Each target does all its set-up on a fresh Debian 12 machine
 # (run as root): system packages only when missing, a venv in .venv, `pip install .`.
 #
-#   make test   the Python package, C++ tests (host CTest, then Cortex-M7 in QEMU), pytest, and
-#               a bounded fuzzing run (fuzz-smoke: each libFuzzer target 15 s from its seeds)
+#   make test   the Python package, C++ tests (host CTest, the same under ASan+UBSan, then
+#               Cortex-M7 in QEMU), pytest, and a bounded fuzzing run (fuzz-smoke: each libFuzzer
+#               target 15 s from its seeds)
 #   make fuzz   the libFuzzer targets for longer (FUZZ_SECONDS each, default 600; fuzz/README.md)
 #   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
 #   make montecarlo  the docking application's 500-run Monte Carlo campaign (out/docking/montecarlo)
@@ -53,9 +54,9 @@ export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
-  fuzz fuzz-smoke fuzz-build
+  cpp-asan-test fuzz fuzz-smoke fuzz-build
 
-test: install cpp-test m7-test py-test fuzz-smoke
+test: install cpp-test cpp-asan-test m7-test py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and
 # a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
@@ -153,6 +154,19 @@ cpp-test: system
 	  -DMPC3_WERROR=ON
 	cmake --build "$(BUILD_DIR)" -j$(JOBS)
 	ctest --test-dir "$(BUILD_DIR)" --output-on-failure
+
+# The same host C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer (gcc): any finding
+# aborts its test. -O1 and line tables only (-g1; full -g made 135 MB objects) keep the build and
+# the runs short. The installed-package test is left out: it builds examples/ without them.
+SAN_FLAGS := -O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+cpp-asan-test: system
+	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/asan" -G Ninja -DCMAKE_BUILD_TYPE=None \
+	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF \
+	  -DMPC3_WERROR=ON
+	cmake --build "$(BUILD_DIR)/asan" -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir "$(BUILD_DIR)/asan" --output-on-failure -E find_package_consumer
 
 # The same C++ tests built for the Cortex-M7 and run in QEMU mps2-an500 (firmware/qemu/README.md).
 m7-test: system

@@ -6,6 +6,15 @@
 #include <cstdlib>
 #include <new>
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer (make cpp-asan-test) malloc belongs to ASan: interposing it breaks ASan's
+// start-up. ASan's allocation hooks see every malloc and operator new instead, so the no-heap
+// checks stay real there too.
+// (declared here: gcc installs no sanitizer headers)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*, std::size_t),
+                                                         void (*)(const volatile void*));
+#endif
+
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
@@ -18,6 +27,16 @@ inline void note() {
 }
 }  // namespace alloc_counter
 
+#if defined(__SANITIZE_ADDRESS__)
+namespace alloc_counter {
+inline void malloc_hook(const volatile void*, std::size_t) { note(); }
+inline void free_hook(const volatile void*) {}
+struct Hooks {
+  Hooks() { __sanitizer_install_malloc_and_free_hooks(malloc_hook, free_hook); }
+};
+inline Hooks hooks;
+}  // namespace alloc_counter
+#else
 extern "C" void* malloc(std::size_t n) {
   alloc_counter::note();
   return __libc_malloc(n);
@@ -41,3 +60,4 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif

@@ -154,7 +154,7 @@ void closed_loop_warm_equals_cold_and_no_heap() {
   CHECK(alloc_counter::count() == 0);
   // the counter itself works
   alloc_counter::on() = true;
-  void* p = std::malloc(16);
+  void* volatile p = std::malloc(16);  // volatile: the compiler may not drop the pair
   alloc_counter::on() = false;
   std::free(p);
   CHECK(alloc_counter::count() == 1);
