@@ -47,12 +47,12 @@ struct SolverTolerances;
 template <>
 struct SolverTolerances<double> {
   static constexpr double feasibility = 1e-9;   // relative to the row's larger finite bound
-  static constexpr double pivot = 1e-12;       // relative to |e_j|^2
+  static constexpr double pivot = 1e-6;  // |e_j|^2 below which a pivot is recomputed (append)
 };
 template <>
 struct SolverTolerances<float> {
   static constexpr float feasibility = 2e-5f;
-  static constexpr float pivot = 1e-6f;
+  static constexpr float pivot = 1e-3f;
 };
 
 template <typename Rows>
@@ -82,15 +82,25 @@ class ActiveSetSolver {
   void set_max_iterations(int n) { max_iterations_ = n > 0 ? n : 1; }
   int max_iterations() const { return max_iterations_; }
   int iterations() const { return iterations_; }
+  // For a caller that returns before solve() (invalid data, a scaled bound that underflows):
+  // iterations() then counts this call's work, 0, not the previous solve's.
+  void clear_iterations() { iterations_ = 0; }
   int num_active() const { return num_active_; }
 
   // Solve for the shift v (length vars(); nullptr: zero) and the row bounds lo, hi (length rows();
-  // +-infinity allowed, finite v and lo <= hi checked by the caller). On kOptimal, w() is the
-  // solution. On any other status W is cleared. Every loop is bounded: at most max_iterations
-  // active-set changes, each O(rows vars).
-  Status solve(const Rows& rows, const S* v, const S* lo, const S* hi) {
+  // +-infinity allowed, finite v and lo <= hi checked by the caller). scale (nullptr: the larger
+  // finite bound) is each row's own size, to which its feasibility tolerance is relative: a
+  // caller whose bounds are a limit plus a state-dependent shift (v_max - v0) passes the limit's,
+  // so that a large v0 does not loosen the limit (the shift's rounding is allowed for apart),
+  // times scale_factor.
+  // On kOptimal, w() is the solution. On any other status W is cleared. Every loop is bounded:
+  // at most max_iterations active-set changes, each O(rows vars).
+  Status solve(const Rows& rows, const S* v, const S* lo, const S* hi, const S* scale = nullptr,
+               S scale_factor = 1) {
     iterations_ = 0;
     v_ = v;
+    scale_ = scale;
+    scale_factor_ = scale_factor;
     v_norm_ = 0;
     if (v)
       for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
@@ -100,7 +110,7 @@ class ActiveSetSolver {
     for (int k = 0; k < num_active_; ++k) vdot_[k] = shift_of(rows, row_[k], side_[k]);
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
       return fail(Status::kInfeasible);
-    bool refactored = false;
+    bool refactored = false, skip_search = false;
     int degenerate_run = 0, missed = 0;
     const int stall_limit = 2 * kMaxActive + 10;
     for (;;) {
@@ -124,10 +134,12 @@ class ActiveSetSolver {
       primal_from_multipliers(rows);
 
       int add_row = 0, add_side = 0;
-      most_violated(rows, lo, hi, noise_, add_row, add_side);
+      const bool searched = !skip_search;
+      if (searched) most_violated(rows, lo, hi, noise_, add_row, add_side);
+      skip_search = false;
       if (add_side == 0) {
         // Apparently optimal: certify (refine w on W, then every row against its own bounds).
-        const Verdict c = certify(rows, lo, hi, add_row, add_side);
+        const Verdict c = certify(rows, lo, hi, searched, add_row, add_side);
         if (c == Verdict::kCertified) return Status::kOptimal;
         if (c == Verdict::kResidual) {
           // Ill-conditioned W: refactorise once from scratch and go on; a second time, give up.
@@ -152,7 +164,13 @@ class ActiveSetSolver {
           const S tk = -lambda_[k] / ray_[k];
           if (blk < 0 || tk < t) t = tk, blk = k;
         }
-        if (blk < 0) return fail(Status::kInfeasible);
+        if (blk < 0) {
+          if (farkas(rows, lo, hi, add_row, add_side)) return fail(Status::kInfeasible);
+          // The bounds are consistent: the row only looked violated through the rounding of
+          // u (large v). Certify what there is instead of adding it.
+          skip_search = true;
+          break;
+        }
         for (int k = 0; k < num_active_; ++k) lambda_[k] += t * ray_[k];
         lambda_new += t;
         degenerate_run = t > 0 ? 0 : degenerate_run + 1;
@@ -160,7 +178,7 @@ class ActiveSetSolver {
         if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
         if (degenerate_run > stall_limit) return fail(Status::kStalled);
       }
-      lambda_[num_active_ - 1] = lambda_new;
+      if (!skip_search) lambda_[num_active_ - 1] = lambda_new;
       if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
     }
   }
@@ -179,8 +197,6 @@ class ActiveSetSolver {
   enum : std::uint8_t { kUpper = 1, kLower = 2 };
   enum class Verdict { kCertified, kViolated, kResidual };
   static constexpr S eps() { return std::numeric_limits<S>::epsilon(); }
-  // Pivots below this (relative to |e_new|^2) are recomputed as an explicit distance (append).
-  static constexpr S kSuspect = S(1e-6);
   static constexpr int kMaxPolish = 40;  // refinement passes of the certificate (a bound)
 
   // lo = hi is an equality row unless its two sides differ (a soft row with lo = hi is two
@@ -197,6 +213,18 @@ class ActiveSetSolver {
   }
   // Rounding of one row product relative to sum_j |e_ij u_j| (a dot product of vars() terms).
   S rounding(const Rows& rows) const { return S(2) * S(rows.vars() + 2) * eps(); }
+  // The tolerance of row i at the magnitude mag of its product: feasibility relative to the
+  // row's size, plus the rounding of the product and of the (shifted) bounds, plus the absolute
+  // rounding of subnormal arithmetic (a limit of exactly 0 -- u_min = u_max = 0 -- has no size:
+  // its row is polished until the value is subnormal, where each product of the row's dot is
+  // off by up to denorm_min / 2). Not the least normal number: that is 2^52 times larger, and
+  // after the scaling of large data (2^-997 at |x| = 1e300) it exceeded the scaled limits
+  // themselves, so kOptimal plans broke a 1e-3 limit by up to 9e-5 of it.
+  S tolerance(const Rows& rows, int i, const S* lo, const S* hi, S mag) const {
+    const S b = scale_of(lo[i], hi[i]), size = scale_ ? scale_[i] * scale_factor_ : b;
+    return SolverTolerances<S>::feasibility * size + rounding(rows) * (mag + b) +
+           S(4) * S(rows.vars() + 2) * std::numeric_limits<S>::denorm_min();
+  }
   S shift_of(const Rows& rows, int row, int side) const {
     return v_ ? rows.dot(row, side == 0 ? 1 : side, v_) : S(0);
   }
@@ -241,6 +269,33 @@ class ActiveSetSolver {
     return true;
   }
 
+  // A dependent entering row with no blocking member: y = (1, ray_W) >= 0 on the inequality
+  // members combines the rows to (about) zero, so every feasible w has y'E w <= y'b. Infeasible
+  // only if that combined bound, computed from the bounds alone (no v), is negative beyond its
+  // rounding: the search's "violation" of the row carries the rounding of u, which for large v
+  // exceeds the bounds, and a row violated only by that had made a feasible problem infeasible.
+  // The combination itself is checked as a vector, r = e_new + sum_k ray_k e_k = 0 to rounding:
+  // with W full or ill-conditioned the ray is only as accurate as W's conditioning, and a
+  // combination of soft rows can never vanish (their slack entries add up), yet an inaccurate
+  // ray once made an all-soft (always feasible) problem "infeasible".
+  bool farkas(const Rows& rows, const S* lo, const S* hi, int row, int side) {
+    const int s = side == 0 ? 1 : side;
+    S beta = bound_of(s, lo[row], hi[row]), size = std::fabs(beta);
+    S length = 1 / rows.inv_norm(row);
+    for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
+    rows.axpy(row, s, 1, u_);
+    for (int k = 0; k < num_active_; ++k) {
+      const int sk = side_[k] == 0 ? 1 : side_[k];
+      const S b = ray_[k] * bound_of(sk, lo[row_[k]], hi[row_[k]]);
+      beta += b, size += std::fabs(b);
+      rows.axpy(row_[k], sk, ray_[k], u_);
+      length += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
+    }
+    S r = 0;
+    for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j]));
+    return r <= 64 * eps() * S(rows.vars()) * length && beta < -SolverTolerances<S>::feasibility * size;
+  }
+
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
   S L(int i, int j) const { return l_[i * (i - 1) / 2 + j]; }
 
@@ -255,22 +310,31 @@ class ActiveSetSolver {
     S pivot = nrm;
     for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
     const bool full = m >= rows.vars();
-    if (full || !(pivot > kSuspect * nrm)) {
+    if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) {
       for (int k = 0; k < m; ++k) ray_[k] = work_[k];
       backward(ray_);  // G^-1 r = L^-T D^-1 y
       for (int k = 0; k < m; ++k) ray_[k] = -ray_[k];
       // A small pivot is a difference of nearly equal terms whose rounding grows with the
       // conditioning of W: it let a tenth row into a 9-dimensional span (multipliers 1e16,
       // a wrong "optimum"). The distance of e_new from span(W) computed as a vector,
-      // |e_new + sum_k ray_k e_k|^2, is accurate to the rounding of that sum; it decides.
+      // r = e_new + sum_k ray_k e_k, is accurate to the rounding of that sum, and decides: the
+      // row is dependent only if |r| is within that rounding. (A fixed angle would do worse the
+      // other way: rows 5e-9 rad apart with bounds 3e-5 apart were "parallel", hence
+      // infeasible, although points 4e3 out held both.)
       if (!full) {
         for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
         rows.axpy(row, s, 1, u_);
-        for (int k = 0; k < m; ++k) rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray_[k], u_);
+        S size = std::sqrt(nrm);
+        for (int k = 0; k < m; ++k) {
+          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray_[k], u_);
+          size += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
+        }
         pivot = 0;
         for (int j = 0; j < rows.vars(); ++j) pivot += u_[j] * u_[j];
+        const S noise = 64 * eps() * S(rows.vars()) * size;
+        if (!(pivot > noise * noise) || !std::isfinite(pivot)) return false;
       }
-      if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) return false;
+      if (full || !(pivot > 0)) return false;
     }
     if (m > 0)
       for (int k = 0; k < m; ++k) L(m, k) = work_[k] / d_[k];
@@ -377,7 +441,7 @@ class ActiveSetSolver {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
       const S c = products_[i], d = rows.shared(i, w_), inv = rows.inv_norm(i);
-      const S tol = SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) + extra / inv;
+      const S tol = tolerance(rows, i, lo, hi, 0) + extra / inv;
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
       if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
       if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
@@ -406,31 +470,43 @@ class ActiveSetSolver {
   // right sign (up to rounding), every other row within its bounds, each to
   //     feasibility * (larger finite bound of the row) + rounding of the row's product.
   // kViolated names the most violated row outside W in (row, side).
-  Verdict certify(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
+  Verdict certify(const Rows& rows, const S* lo, const S* hi, bool products_current, int& row,
+                  int& side) {
     const int n = rows.vars(), m = num_active_;
-    // w as the search left it (products_ are its products): for ordinary data W holds there and
-    // nothing is refined or recomputed. Otherwise each refinement pass shrinks the error of w by
-    // about eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data,
-    // up to a few dozen when |v| exceeds the bounds by 1e300. Stop when W holds or a pass no
-    // longer halves the residual.
-    S last = std::numeric_limits<S>::infinity();
+    // First w as the search left it (products_current: products_ are its products): for
+    // ordinary data W holds there to the rows' own tolerances, and nothing is refined or
+    // recomputed. Otherwise each refinement pass shrinks the error of w by about
+    // eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data, up to a
+    // few dozen when |v| exceeds the bounds by 1e300. Stop when W holds or a pass no longer
+    // halves any row's residual.
+    S last[kMaxActive];  // each row's residual after the previous pass
     bool refined = false;
     for (int pass = 0;; ++pass) {
       for (int j = 0; j < n; ++j)
         if (!std::isfinite(w_[j])) return Verdict::kResidual;
       rows.magnitudes(w_, mag_);
-      bool at_bounds = true;
-      S worst = 0;
+      bool at_bounds = true, exact = true, progress = false;
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
-        at_bounds = at_bounds && r <= SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) +
-                                          rounding(rows) * mag_[i];
-        worst = std::fmax(worst, r);
+        at_bounds = at_bounds && r <= tolerance(rows, i, lo, hi, mag_[i]);
+        if (!(r <= tolerance(rows, i, lo, hi, 0))) {
+          exact = false;
+          progress = progress || pass <= 1 || r < last[k] / 2;
+        }
+        last[k] = r;
       }
-      if (at_bounds) break;
-      if (!(worst < last / 2) || pass > kMaxPolish) return Verdict::kResidual;
-      if (refined) last = worst;
+      // Within the rows' own tolerances: done. Within only the rounding of a row's product (a
+      // row whose terms cancel 1e7-fold, mag >> bound) a residual is still a broken limit in the
+      // original units (1.2e-8 of u_max, from the fuzzer): polish on while a pass halves some
+      // row's residual. Per row, not the worst of them: a soft row of another axis, at its
+      // rounding floor (w of 61 against bounds of 1e-263), had stopped the passes while a hard
+      // row was still 3.5e-8 of its limit out.
+      if (exact) break;
+      if (refined && (!progress || pass > kMaxPolish)) {
+        if (at_bounds) break;
+        return Verdict::kResidual;
+      }
       polish(rows, lo, hi);
       refined = true;
     }
@@ -443,11 +519,11 @@ class ActiveSetSolver {
     }
     S worst = 0;
     side = 0;
-    if (refined) rows.products(w_, products_);
+    if (refined || !products_current) rows.products(w_, products_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
-      const S tol = SolverTolerances<S>::feasibility * scale_of(lo[i], hi[i]) + rounding(rows) * mag_[i];
+      const S tol = tolerance(rows, i, lo, hi, mag_[i]);
       const S c = products_[i], d = rows.shared(i, w_);
       const S up = c + d - hi[i], dn = d - c + lo[i], inv = rows.inv_norm(i);
       if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
@@ -470,7 +546,9 @@ class ActiveSetSolver {
   S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
   S u_[kMaxVars];
   S w_[kMaxVars];
-  const S* v_ = nullptr;  // during solve()
+  const S* v_ = nullptr;      // during solve()
+  const S* scale_ = nullptr;  // during solve()
+  S scale_factor_ = 1;
   S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];

@@ -212,9 +212,22 @@ class BlockQp {
     const Eigen::Matrix<double, RB, 1> scale = row_scale_[a].template cast<double>();
     lo_[a] = lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
     hi_[a] = hi.cwiseProduct(scale).template cast<S>();
+    for (int r = 0; r < RB; ++r) {  // the limits' own size (the tolerance of a row, not v0's)
+      const double lo_r = std::isfinite(lo(r)) ? std::fabs(lo(r)) : 0.0;
+      const double hi_r = std::isfinite(hi(r)) ? std::fabs(hi(r)) : 0.0;
+      limit_[a * RB + r] = S(std::fmax(lo_r, hi_r) * scale(r));
+    }
   }
 
   int num_coupled() const { return rows_.num_coupled_; }
+
+  // After scaling: a nonzero bound that fell below the smallest normal number.
+  bool bounds_underflow() const {
+    for (int i = 0; i < rows_.rows(); ++i)
+      for (S b : {b_lo_[i], b_hi_[i]})
+        if (b != 0 && std::fabs(b) < std::numeric_limits<S>::min()) return true;
+    return false;
+  }
 
   // Withdraw every coupled row (and drop them from the warm start).
   void clear_coupled() {
@@ -236,6 +249,7 @@ class BlockQp {
     rows_.coupled_[j] = c / n;
     rows_.coupled_soft_[j] = soft / n;
     coupled_lo_[j] = lo / n;
+    limit_[kBlockRows + j] = std::fabs(lo / n);
     ++rows_.num_coupled_;
     return true;
   }
@@ -247,6 +261,7 @@ class BlockQp {
   Status solve_state(const Axes& position, const Axes& velocity, const Axes& target_position,
                      const Axes& target_velocity, bool warm_start, Eigen::Matrix<S, 3, Q>& z,
                      Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+    solver_.clear_iterations();
     z.row(0) = (position - target_position).transpose();
     z.row(1) = velocity.transpose();
     z.row(2) = target_velocity.transpose();
@@ -264,6 +279,7 @@ class BlockQp {
   // Very large z is scaled by a power of two first (scaling.hpp: the QP is homogeneous in z and
   // the bounds), so that nothing overflows; a solution that does not fit is kNumericalFailure.
   Status solve(const Eigen::Matrix<S, 3, Q>& z, Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+    solver_.clear_iterations();
     const int e = power_of_two_exponent(z.cwiseAbs().maxCoeff());
     const S down = std::ldexp(S(1), -e);
     for (int a = 0; a < Q; ++a) {
@@ -284,7 +300,12 @@ class BlockQp {
         b_lo_[kBlockRows + j] = coupled_lo_[j] * down;
         b_hi_[kBlockRows + j] = std::numeric_limits<S>::infinity();
       }
-    const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_);
+    if (e != 0 && bounds_underflow()) {  // scaled bounds that vanish are another problem
+      solver_.reset();
+      return Status::kNumericalFailure;
+    }
+    // each row's size for its tolerance: the limit (scaled with z), a coupled row's bound
+    const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_, limit_, down);
     if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
     const S up = std::ldexp(S(1), e);
@@ -306,6 +327,8 @@ class BlockQp {
   Eigen::Matrix<S, RB, 1> row_scale_[Q];  // 1 / each row's norm before normalising (set_bounds)
   S v_[kVars];                   // L^-1 F z per axis, then the slack's 0
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
+  S limit_[kRows];  // each row's size for its tolerance: |limit| normalised like its bounds
+                    // (not v_max - v0), a coupled row's |bound|
   Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;

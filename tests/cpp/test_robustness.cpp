@@ -203,6 +203,34 @@ void magnitude_sweep() {
   CHECK(total.broken == 0);
 }
 
+// A hard limit of exactly 0 (u_min = u_max = 0) has no size for a relative tolerance: the
+// certificate polishes its rows until their values are within the rounding of subnormal
+// arithmetic. At every magnitude 1e-300 ... 1e300 the step solves and u = 0 to that rounding
+// (a few denorm_min times the scaling 2^e: below 1e-20 at 1e300). Without an absolute floor most
+// magnitudes failed; with min_normal as the floor u reached 1.3e-20, and the same floor broke
+// the 1e-3 limits of the sweep above at 1e300.
+void zero_limit_at_every_magnitude() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 10;
+  o.u_min(0) = 0, o.u_max(0) = 0;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  int optimal = 0;
+  double worst = 0;
+  for (int e = -300; e <= 300; e += 4)
+    for (double sign : {1.0, -0.7}) {
+      const double m = sign * std::pow(10.0, e);
+      const auto r = c.step(Eigen::Matrix<double, 1, 1>(m), Eigen::Matrix<double, 1, 1>(0.3 * m),
+                            Eigen::Matrix<double, 1, 1>(0.0));
+      if (!CHECK(r.status == mpc3::Status::kOptimal)) std::printf("    x = %g: %s\n", m, mpc3::status_name(r.status));
+      if (r.status != mpc3::Status::kOptimal) continue;
+      ++optimal;
+      worst = std::fmax(worst, std::fabs(r.control(0)));
+    }
+  std::printf("zero limit: %d optimal, worst |u| %.2g\n", optimal, worst);
+  CHECK(worst <= 1e-20);
+}
+
 // Options::fallback: on a solver failure the last plan continued (its mean control over the
 // current period, k Ts after the plan), clamped to the control limits, until the horizon is used
 // up; then zero. The age counts the failed steps; a success resets it.
@@ -273,13 +301,138 @@ void fallback_start_control() {
   }
 }
 
+// Found by fuzz/fuzz_controller.
+// A speed of 2.6e9 against a hard |v| <= 1.02 (a soft, unbounded u can brake it): the velocity
+// rows' bounds are v_max - v0, and a tolerance relative to them (1e-9 of 2.6e9) accepted a plan
+// 1.44 m/s over the limit. Rows are now checked relative to the limit itself plus the rounding
+// of the shift.
+void fuzz_large_speed_hard_velocity_limit() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 0.500103;
+  o.control_weight(0) = 0, o.position_weight(0) = 3.98437, o.velocity_weight(0) = 0;
+  o.u_min(0) = -0.190392, o.u_max(0) = 0.190392, o.u_softness(0) = 0.999987;
+  o.v_min(0) = -1.02, o.v_max(0) = 1.02;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.constraint_points = mpc3::ConstraintPoints::kNodes;
+  o.applied_control = mpc3::AppliedControl::kStart;
+  o.control_period = 0.500103;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const auto r = c.step(Eigen::Matrix<double, 1, 1>(2.62353e10), Eigen::Matrix<double, 1, 1>(2.60295e9),
+                        Eigen::Matrix<double, 1, 1>(-2.40488e10));
+  if (r.status == mpc3::Status::kOptimal) {
+    const mpc3::ChebyshevOperators<3, double> ops;
+    // within the limit plus the rounding of v0 + (v - v0) with terms of 1e10 (6e-4 here)
+    const double rounding = 64 * 2.2e-16 * (2.60295e9 + c.plan().alpha.cwiseAbs().sum() / (o.horizon / 2));
+    for (int k = 0; k <= 3; ++k) {
+      const double v = c.plan().velocity(o.horizon / 2 * (ops.nodes(k) + 1))(0);
+      if (!CHECK(std::fabs(v) <= 1.02 + rounding)) std::printf("    v = %.17g (rounding %g)\n", v, rounding);
+    }
+  }
+}
+
+// Every limit soft (always feasible), almost no cost (Wv = 5.6e-9), a full and ill-conditioned
+// working set: its dual ray, only as accurate as that conditioning, had no negative entry, and
+// the step was kInfeasible. Infeasibility now also needs the ray's combination of the rows to
+// vanish as a vector (a combination of soft rows never does).
+void fuzz_all_soft_is_never_infeasible() {
+  static mpc3::Controller<3, 1> c;
+  mpc3::Options<1> o;
+  o.horizon = 0.50000039581209421;
+  o.control_weight(0) = 0, o.position_weight(0) = 0, o.velocity_weight(0) = 5.5879354476928711e-09;
+  o.u_min(0) = -1.0060744553245604, o.u_max(0) = 1.0060744553245604, o.u_softness(0) = 0.99999999976716936;
+  o.v_min(0) = -1.0001373270060867e-11, o.v_max(0) = 1.0001373270060867e-11, o.v_softness(0) = 0.18039215682074428;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.units = mpc3::Units::kTau;
+  o.control_period = 0.50000036600974829;
+  o.warm_start = false;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const auto r = c.step(Eigen::Matrix<double, 1, 1>(2.9999084458686411), Eigen::Matrix<double, 1, 1>(0.29999999986030162),
+                        Eigen::Matrix<double, 1, 1>(2.9999996772967279));
+  CHECK(r.status != mpc3::Status::kInfeasible);
+}
+
+// A speed of 1.4e105 against hard |u| <= 0.011 (no control weight, kTau units, the sample
+// mean applied): every node's u row is in the working set, and row 0's transformed terms cancel
+// 5e6-fold (its product's rounding, 4.6e-8 of its bound, was the whole tolerance), so the
+// certificate stopped polishing with u(node 0) 1.2e-8 of the limit over it and reported kOptimal.
+// The active rows are now polished on to their own tolerance while a pass still halves the
+// residual.
+void fuzz_cancelling_row_polished_to_its_limit() {
+  static mpc3::Controller<8, 2> c;
+  mpc3::Options<2> o;
+  o.horizon = 15.869873046875;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.units = mpc3::Units::kTau;
+  o.constraint_points = mpc3::ConstraintPoints::kNodes;
+  o.applied_control = mpc3::AppliedControl::kSampleMean;
+  o.control_period = 13.069307212030594;
+  o.warm_start = false;
+  o.control_weight << 0, 1.0509822992607951;
+  o.position_weight << 1.046930137090385, 0.98699951171875;
+  o.velocity_weight << 0, 0;
+  o.u_min << -0.011037597423419357, 3.3646702838595953e-06;
+  o.u_max << 0.011037597423419357, 3.3646702838595953e-06;
+  o.v_min << -1.0199999997671694, -0.5296507351845503;
+  o.v_softness << 0, 0.99999999976716936;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector2d x(1.9411762962117791, 1.936873490922153), v(1.3681550850160418e+105, -0.18088235305622219),
+      xt(1.9411321235820651, 0.83961384370923042);
+  const auto r = c.step(x, v, xt, Eigen::Vector2d::Zero());
+  if (r.status == mpc3::Status::kOptimal) {
+    const mpc3::ChebyshevOperators<8, double> ops;
+    for (int k = 0; k <= 8; ++k) {
+      const double u = c.plan().control(o.horizon / 2 * (ops.nodes(k) + 1))(0);
+      if (!CHECK(std::fabs(u) <= 0.011037597423419357 * (1 + 1e-9)))
+        std::printf("    node %d: u = %.17g\n", k, u);
+    }
+  }
+}
+
+// Axis 0 at a speed of 5.9e261 (soft limits), axis 1 with a hard |u| <= 0.511: scaled by
+// 2^-869, axis 0's soft rows sit at their rounding floor (w of 61 against bounds of 1e-263) and
+// no pass could improve them, which stopped the polishing while axis 1's u row was still 3.5e-8
+// of its limit out: kOptimal with the limit broken. Polishing now goes on while any row improves.
+void fuzz_polish_stopped_by_another_axis() {
+  static mpc3::Controller<8, 2> c;
+  mpc3::Options<2> o;
+  o.horizon = 8.3838515933603048;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.constraint_points = mpc3::ConstraintPoints::kNodes;
+  o.control_period = 1.801230224125945;
+  o.control_weight << 0, 0;
+  o.position_weight << 1.9783400911837816, 0.093433831818401814;
+  o.velocity_weight << 2.1185653591528535, 0;
+  o.u_min << -0.46152455708011986, -0.51117683480493725;
+  o.u_max << inf, 0.51117683480493725;
+  o.u_softness << 0.35328922537155449, 0;
+  o.v_min << -inf, -0.83601174199022354;
+  o.v_softness << 0.11042832653038204, 0.11358493426814675;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector2d x(-1.2001235336065292, 0.80494696972891688), v(-5.8662332633975892e+261, -0.12001235336065291),
+      xt(0.80494696972891688, -3.3618765850551428e+27), vt(1.5033883608411998e+132, -0.23014837363734841);
+  const auto r = c.step(x, v, xt, vt);
+  if (r.status == mpc3::Status::kOptimal) {
+    const mpc3::ChebyshevOperators<8, double> ops;
+    for (int k = 0; k <= 8; ++k) {
+      const double u = c.plan().control(o.horizon / 2 * (ops.nodes(k) + 1))(1);
+      if (!CHECK(std::fabs(u) <= 0.51117683480493725 * (1 + 1e-9))) std::printf("    node %d: u = %.17g\n", k, u);
+    }
+  }
+}
+
 }  // namespace
 
 int main() {
   nearly_infeasible_hard_set();
   large_errors_small_limits();
   magnitude_sweep();
+  zero_limit_at_every_magnitude();
   fallback_previous_plan();
   fallback_start_control();
+  fuzz_large_speed_hard_velocity_limit();
+  fuzz_all_soft_is_never_infeasible();
+  fuzz_cancelling_row_polished_to_its_limit();
+  fuzz_polish_stopped_by_another_axis();
   return check::summary("test_robustness");
 }
