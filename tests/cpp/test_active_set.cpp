@@ -190,6 +190,104 @@ void redundant_equalities() {
   CHECK(qp.solve(f, lo, hi, x) == mpc3::Status::kInfeasible);
 }
 
+// Found by fuzz/fuzz_dense_qp (each was kOptimal with a bound broken, or kInfeasible for a
+// feasible problem, before the fix named).
+
+// H = 1e-300: the transformed rows have entries of 1e154, whose squared norms overflowed to inf,
+// so a violated row weighed 0 and x = 3.1e-12 broke 44593 x <= 1e-12. Rows are now stored
+// normalised (norms computed without overflow).
+void fuzz_overflowing_row_norms() {
+  const double H[1] = {1.020325243473053e-300}, f[1] = {-1.1058823531493545};
+  const double A[4] = {0, 0.32156862691044807, 0.32156862691044807, 44592.524434847292};
+  const double lo[4] = {-inf, -inf, -inf, -inf}, hi[4] = {1e-12, 1e-12, 1e-12, 1e-12};
+  double x[1];
+  CHECK(qp.setup(1, 4, H, A) == mpc3::Status::kOptimal);
+  CHECK(qp.solve(f, lo, hi, x) == mpc3::Status::kOptimal);
+  CHECK(44592.524434847292 * x[0] <= 1e-12 * (1 + 1e-9));
+  CHECK_NEAR(x[0], 1e-12 / 44592.524434847292, 1e-26);
+}
+
+// f = 7.6e237, H = 4.9e-258: scaled down by 2^790, the bound 1.51 of the equality -1.05e-11 x =
+// 1.51 underflowed to 0 and x = 0 was "optimal". A bound that underflows is now refused.
+void fuzz_underflowing_bound() {
+  const double H[1] = {4.9375029043294485e-258}, f[1] = {7.5696668238373441e+237};
+  const double A[1] = {-1.0525970626622438e-11}, b[1] = {1.5137254893779755};
+  double x[1];
+  CHECK(qp.setup(1, 1, H, A) == mpc3::Status::kOptimal);
+  const mpc3::Status s = qp.solve(f, b, b, x);
+  CHECK(s != mpc3::Status::kOptimal || std::fabs(A[0] * x[0] - b[0]) <= 1e-9 * b[0]);
+  // A solve refused before the solver runs counts no iterations (fuzz_dense_qp saw the previous
+  // solve's count, over its own cap): first one that adds the row, then the refused one.
+  const double free_lo[1] = {-inf}, below[1] = {-1}, zero_f[1] = {0};
+  CHECK(qp.solve(zero_f, free_lo, below, x) == mpc3::Status::kOptimal && qp.iterations() > 0);
+  if (s != mpc3::Status::kOptimal) {
+    CHECK(qp.solve(f, b, b, x) == s);
+    CHECK(qp.iterations() == 0);
+  }
+}
+
+// Rows 5e-9 rad apart with bounds 3e-5 apart: a fixed pivot tolerance (1e-12, an angle of 1e-6)
+// made them parallel, hence infeasible, although points 4e3 out hold both. A row is now
+// dependent only within the rounding of its distance from the others.
+void fuzz_nearly_parallel_rows_are_not_infeasible() {
+  const double H[4] = {0.5282660504572898, 0.42826605045728983, 0.42826605045728983, 0.5282660504572898};
+  const double f[2] = {0.46274509746581316, 0.46274509746581316};
+  const double A[4] = {0.4627451, 0.4627451, 0.4627451, 0.46274497};
+  // the same rows as the fuzzer's, to the digits it printed: feasible with a margin of 3e-5
+  const double lo[2] = {0.46270772, -inf}, hi[2] = {0.462745097, 1e-12};
+  double x[2];
+  CHECK(qp.setup(2, 2, H, A) == mpc3::Status::kOptimal);
+  const mpc3::Status s = qp.solve(f, lo, hi, x);
+  CHECK(s != mpc3::Status::kInfeasible);
+  if (s == mpc3::Status::kOptimal) {
+    const double r0 = A[0] * x[0] + A[1] * x[1], r1 = A[2] * x[0] + A[3] * x[1];
+    CHECK(r0 >= lo[0] - 1e-9 && r0 <= hi[0] + 1e-9 && r1 <= 1e-12 + 1e-9);
+  }
+}
+
+// f = 1e192 (scaled down by 2^638, the bounds become 1e-192 against a shift of about 1): a row
+// violated only by the rounding of u was found dependent with no blocking member, and a
+// feasible problem was "infeasible". Infeasibility now needs the Farkas combination of the
+// bounds themselves to be negative.
+void fuzz_false_infeasible_with_large_f() {
+  const double H[4] = {4.5650928073034382, -2.0178892863831068, -2.0178892863831068, 8.099999992549419};
+  const double f[2] = {0.13333320803940296, 1.070654754061252e+192};
+  const double A[6] = {1.9999999990686774, 1.9999999990686774, 0.90196078363806009,
+                       0.89585726801306009, 1035.136399557814, 0};
+  const double lo[3] = {-2195312.4979045242, -0.98437500093132257, 1.999961375258863};
+  const double hi[3] = {1.9999999990686774, 1.9999997643753886, inf};
+  double x[2];
+  CHECK(qp.setup(2, 3, H, A) == mpc3::Status::kOptimal);
+  const mpc3::Status s = qp.solve(f, lo, hi, x);
+  CHECK(s != mpc3::Status::kInfeasible);  // x = (107.8, -108.2) holds every row with margin
+  // The optimum is a vertex at |x| = 1.6e8 where row 1's terms (1.45e8) cancel to its bound 2: a
+  // row holds to 1e-9 of its bound plus the rounding of its own product (8 eps |terms|, 5e-7
+  // there; the M7's fused multiply-adds land 7.7e-9 over the bound, inside it).
+  if (s == mpc3::Status::kOptimal)
+    for (int i = 0; i < 3; ++i) {
+      const double r = A[2 * i] * x[0] + A[2 * i + 1] * x[1];
+      const double rounding = 8 * 2.2204460492503131e-16 * (std::fabs(A[2 * i] * x[0]) + std::fabs(A[2 * i + 1] * x[1]));
+      CHECK(r >= lo[i] - 1e-9 * std::fabs(lo[i]) - rounding && r <= hi[i] + 1e-9 * std::fabs(hi[i]) + rounding);
+    }
+}
+
+// H nearly singular (cond 2e8) and f = 1e110: x has components of 1e117 in the near-null
+// directions, and x = L^-T w mixes them into x0, which one row bounds: x0 = -6e101 against
+// -1.53 x0 <= 1e-12 was kOptimal (the row held in w to the rounding of m . w). The rows are now
+// also checked as given, after x is formed: kNumericalFailure, or an x that holds them.
+void fuzz_row_broken_by_the_back_transformation() {
+  const double H[16] = {7.9414108944832567, -5.1470548664912696, -5.1470548664902802, -6.0100341252368921,
+                        -5.1470548664912696, 6.8623452740983275, 6.8623187095749492, 8.0129181099769848,
+                        -5.1470548664902802, 6.8623187095749492, 6.8622921866387347, 8.0128871155616999,
+                        -6.0100341252368921, 8.0129181099769848, 8.0128871155616999, 9.3564014060118694};
+  const double f[4] = {0, 1.1060142924543471e-179, 1.1567396653884003e+110, 1e-300};
+  const double A[4] = {-1.5294117648154497, 0, 0, 0}, lo[1] = {-inf}, hi[1] = {1e-12};
+  double x[4];
+  CHECK(qp.setup(4, 1, H, A) == mpc3::Status::kOptimal);
+  const mpc3::Status s = qp.solve(f, lo, hi, x);
+  CHECK(s != mpc3::Status::kOptimal || A[0] * x[0] <= 1e-12 * (1 + 1e-9));
+}
+
 }  // namespace
 
 int main() {
@@ -199,5 +297,10 @@ int main() {
   iteration_cap_and_cold_reset();
   invalid_data_changes_nothing();
   redundant_equalities();
+  fuzz_overflowing_row_norms();
+  fuzz_underflowing_bound();
+  fuzz_nearly_parallel_rows_are_not_infeasible();
+  fuzz_false_infeasible_with_large_f();
+  fuzz_row_broken_by_the_back_transformation();
   return check::summary("test_active_set");
 }
