@@ -194,11 +194,17 @@ class DenseQp {
         solver_.reset();
         return Status::kNumericalFailure;
       }
-    for (int j = 0; j < vars_; ++j) x[j] = work_x_[j] * up;
     if (lambda) {  // back to the rows as given: lambda_i |m_i| = lambda_i / row_scale_i
       solver_.multipliers(rows_, lambda);
-      for (int i = 0; i < rows_; ++i) lambda[i] = lambda[i] * rows_m_.row_scale(i) * up;
+      for (int i = 0; i < rows_; ++i) {
+        lambda[i] = lambda[i] * rows_m_.row_scale(i) * up;
+        if (!std::isfinite(lambda[i])) {  // a multiplier past double's range (found by fuzzing)
+          solver_.reset();
+          return Status::kNumericalFailure;
+        }
+      }
     }
+    for (int j = 0; j < vars_; ++j) x[j] = work_x_[j] * up;
     return s;
   }
 
