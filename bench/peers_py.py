@@ -13,6 +13,8 @@ tolerance, set tighter than their defaults (1e-3) because the controls here are 
 
 from __future__ import annotations
 
+import abc
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -29,13 +31,15 @@ TINY_MAX_ITER = 1000
 RHO_TINY = 100.0
 
 
-class Contender:
+class Contender(abc.ABC):
+    """One solver on the task's closed loop; every contender implements step()."""
     name = "?"
     family = "?"   # "mpc3", "discrete" (the conventional MPC) or "icc" (peer on mpc3's QP)
     qp_size = ""   # variables x rows as the tool sees them
 
+    @abc.abstractmethod
     def step(self, x, v, xt):  # -> (u (q,), iterations, ok)
-        raise NotImplementedError
+        """One control step from the state (x, v) towards xt."""
 
 
 # ---- mpc3 ---------------------------------------------------------------------------------------
