@@ -198,6 +198,7 @@ class ActiveSetSolver {
   enum class Verdict { kCertified, kViolated, kResidual };
   static constexpr S eps() { return std::numeric_limits<S>::epsilon(); }
   static constexpr int kMaxPolish = 40;  // refinement passes of the certificate (a bound)
+  static constexpr S kFarkasReach = S(1e6);  // how far out infeasibility is proven (farkas)
 
   // lo = hi is an equality row unless its two sides differ (a soft row with lo = hi is two
   // inequalities that the slack relaxes).
@@ -278,10 +279,23 @@ class ActiveSetSolver {
   // with W full or ill-conditioned the ray is only as accurate as W's conditioning, and a
   // combination of soft rows can never vanish (their slack entries add up), yet an inaccurate
   // ray once made an all-soft (always feasible) problem "infeasible".
+  // What the combination proves: every feasible w has r . w <= beta, so none lies within
+  // |w|_inf <= rho while beta < -|r|_1 rho. A residual r that is only rounding may stand for an
+  // exact zero (a true certificate) or for rows that meet far out: rows 2e-11 rad apart held
+  // together at |x| = 6e9 with a margin of 8e-6, and their r of 7e-14 had been read as zero.
+  // So the proof is accepted only out to kFarkasReach times the problem's own size in w, the
+  // metric of the cost (|v|, the unconstrained minimiser, plus the largest finite bound over its
+  // row norm): kInfeasible means no point within that reach holds the rows, and one beyond it
+  // would cost 1e12 times the problem's scale. A problem feasible only farther out is not proven
+  // infeasible (the caller ends in kNumericalFailure instead).
   bool farkas(const Rows& rows, const S* lo, const S* hi, int row, int side) {
     const int s = side == 0 ? 1 : side;
     S beta = bound_of(s, lo[row], hi[row]), size = std::fabs(beta);
     S length = 1 / rows.inv_norm(row);
+    S reach = 0;
+    for (int i = 0; i < rows.rows(); ++i)
+      reach = std::fmax(reach, scale_of(lo[i], hi[i]) * rows.inv_norm(i));
+    reach += v_norm_;
     for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
     rows.axpy(row, s, 1, u_);
     for (int k = 0; k < num_active_; ++k) {
@@ -291,9 +305,10 @@ class ActiveSetSolver {
       rows.axpy(row_[k], sk, ray_[k], u_);
       length += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
     }
-    S r = 0;
-    for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j]));
-    return r <= 64 * eps() * S(rows.vars()) * length && beta < -SolverTolerances<S>::feasibility * size;
+    S r = 0, r1 = 0;
+    for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j])), r1 += std::fabs(u_[j]);
+    const S noise = 64 * eps() * S(rows.vars()) * length;
+    return r <= noise && beta < -SolverTolerances<S>::feasibility * size - (r1 + noise) * kFarkasReach * reach;
   }
 
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }

@@ -5,7 +5,7 @@ namespace mpc3 {
 
 enum class Status : int {
   kOptimal = 0,           // solved, and the residual check passed
-  kInfeasible = 1,        // the hard constraints cannot all hold (a dual ray was found)
+  kInfeasible = 1,        // the hard constraints cannot all hold (a dual ray proves it, active_set.hpp)
   kIterationLimit = 2,    // max_iterations active-set changes without reaching an optimum
   kStalled = 3,           // cycle guard: no dual progress over many consecutive degenerate steps
   kNumericalFailure = 4,  // residual check failed even after refactorising from scratch

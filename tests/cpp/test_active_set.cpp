@@ -288,6 +288,38 @@ void fuzz_row_broken_by_the_back_transformation() {
   CHECK(s != mpc3::Status::kOptimal || A[0] * x[0] <= 1e-12 * (1 + 1e-9));
 }
 
+
+// f = 1e199 and rows 2e-11 rad apart (three of the four nearly parallel in w): the rows hold
+// together with a margin of 8e-6 at x = (0.70, 3.0e5, -6.3e9) (HiGHS, scipy), yet the Farkas
+// combination's residual of 7e-14 was read as zero and the problem was "infeasible". A residual
+// now limits how far out the combination proves anything (kFarkasReach), and that point lies
+// within it: kNumericalFailure (or an optimum that holds the rows), never kInfeasible.
+void fuzz_false_infeasible_with_a_far_feasible_point() {
+  const double H[9] = {0x1.92f860686369cp+1, -0x1.373106bb7c6e8p+1, 0x1.87041db751f8ep+8,
+                       -0x1.373106bb7c6e8p+1, 0x1.84580b9da5b6cp+2, 0x1.856a199b3b647p+10,
+                       0x1.87041db751f8ep+8, 0x1.856a199b3b647p+10, 0x1.e8587580bb3a8p+19};
+  const double A[12] = {0x1.a1f0198427e8p+19, -0x1p+1, 0, 0x1.213295fafb41bp+21, -0x1.6248fd11p+2, 0,
+                        -0x1.e554827p-2, -0x1.4ae886778acp+15, -0x1.ff900098p+0, -0x1.1a8f2424p+0, 0, 0};
+  const double f[3] = {0x1.19af8eac489b3p+663, -0x1.6ac9cbfce23dbp+662, -0x1.4979a3dc5ce76p+663};
+  const double lo[4] = {-inf, -inf, -0x1.08e4f9bp-2, -0x1.29ec5728p+0};
+  const double hi[4] = {0x1.9d28cf747ae15p-5, 0x1.8898e418p-1, 0x1.cd2178p-2, -0x1.892c215p-1};
+  double x[3];
+  CHECK(qp.setup(3, 4, H, A) == mpc3::Status::kOptimal);
+  // the point holds every row (checked here, so that the test cannot pass on a wrong premise)
+  const double p[3] = {0.6957430325261285, 297759.5882327688, -6311384577.356163};
+  for (int i = 0; i < 4; ++i) {
+    const double r = A[3 * i] * p[0] + A[3 * i + 1] * p[1] + A[3 * i + 2] * p[2];
+    CHECK(r >= lo[i] && r <= hi[i]);
+  }
+  const mpc3::Status s = qp.solve(f, lo, hi, x);
+  CHECK(s != mpc3::Status::kInfeasible);
+  if (s == mpc3::Status::kOptimal)
+    for (int i = 0; i < 4; ++i) {
+      const double r = A[3 * i] * x[0] + A[3 * i + 1] * x[1] + A[3 * i + 2] * x[2];
+      CHECK(r >= lo[i] - 1e-6 && r <= hi[i] + 1e-6);
+    }
+}
+
 }  // namespace
 
 int main() {
@@ -302,5 +334,6 @@ int main() {
   fuzz_nearly_parallel_rows_are_not_infeasible();
   fuzz_false_infeasible_with_large_f();
   fuzz_row_broken_by_the_back_transformation();
+  fuzz_false_infeasible_with_a_far_feasible_point();
   return check::summary("test_active_set");
 }
