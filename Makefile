@@ -2,10 +2,10 @@
 # (run as root): system packages only when missing, a venv in .venv, `pip install .`.
 #
 #   make test   the Python package, C++ tests (host CTest, the same under ASan+UBSan, then
-#               Cortex-M7 in QEMU), pytest
-#   make fuzz-smoke  a bounded fuzzing run (each libFuzzer target 15 s from its seeds); not in
-#               make test while fuzz/findings/ holds an open finding (fuzz/README.md)
-#   make fuzz   the libFuzzer targets for longer (FUZZ_SECONDS each, default 600; fuzz/README.md)
+#               Cortex-M7 in QEMU), pytest, and a bounded, repeatable fuzzing run (fuzz-smoke: each
+#               libFuzzer target a fixed number of executions from its seeds, about a minute in all)
+#   make fuzz   the libFuzzer targets for longer (FUZZ_SECONDS each, default 600, or FUZZ_RUNS
+#               executions each; fuzz/README.md)
 #   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
 #   make montecarlo  the docking application's 500-run Monte Carlo campaign (out/docking/montecarlo)
 #   make bench  mpc3 against DAQP, OSQP, quadprog and TinyMPC (from PyPI), native and Python
@@ -57,7 +57,7 @@ export MPLBACKEND ?= Agg
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
   cpp-asan-test fuzz fuzz-smoke fuzz-build
 
-test: install cpp-test cpp-asan-test m7-test py-test
+test: install cpp-test cpp-asan-test m7-test py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and
 # a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
@@ -181,12 +181,15 @@ py-test: install
 
 # ---- fuzzing (fuzz/README.md) ---------------------------------------------------------------
 # libFuzzer needs clang; each target runs from its seed corpus in fuzz/corpus/<target>/ (fuzz/run.sh).
-# fuzz-smoke starts from the seeds alone each time (a fresh scratch corpus, a fixed libFuzzer seed);
-# fuzz goes on from what earlier long runs found ($(BUILD_DIR)/fuzz/runs/), with random seeds.
+# fuzz-smoke starts from the seeds alone each time (a fresh scratch corpus, a fixed libFuzzer seed
+# and number of executions: it repeats exactly), each target about 15 s here (its executions per
+# second differ 20-fold: the controller target configures two controllers per input); fuzz goes on
+# from what earlier long runs found ($(BUILD_DIR)/fuzz/runs/), with random seeds.
 # A property failure or sanitizer finding fails the target.
 FUZZERS       := fuzz_dense_qp fuzz_controller fuzz_scale_factor fuzz_capi
+FUZZ_SMOKE_RUNS := fuzz_dense_qp:150000 fuzz_controller:5000 fuzz_scale_factor:80000 fuzz_capi:8000
 FUZZ_SECONDS  ?= 600
-FUZZ_SMOKE_SECONDS ?= 15
+FUZZ_BUDGET   := $(if $(FUZZ_RUNS),$(FUZZ_RUNS),$(FUZZ_SECONDS)s)
 
 fuzz-build: system
 	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/fuzz" -G Ninja -DCMAKE_BUILD_TYPE=Release \
@@ -194,16 +197,15 @@ fuzz-build: system
 	  -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF -DMPC3_WERROR=ON
 	cmake --build "$(BUILD_DIR)/fuzz" -j$(JOBS) --target $(FUZZERS)
 
-# About a minute in all: the four targets one after the other, FUZZ_SMOKE_SECONDS each.
 fuzz-smoke: fuzz-build
 	rm -rf "$(BUILD_DIR)/fuzz/smoke"
-	for t in $(FUZZERS); do \
-	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_SMOKE_SECONDS) "$(BUILD_DIR)/fuzz/smoke/$$t" 1; \
+	for tr in $(FUZZ_SMOKE_RUNS); do \
+	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $${tr%%:*} $${tr##*:} "$(BUILD_DIR)/fuzz/smoke/$${tr%%:*}" 1; \
 	done
 
 fuzz: fuzz-build
 	for t in $(FUZZERS); do \
-	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_SECONDS) "$(BUILD_DIR)/fuzz/runs/$$t"; \
+	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_BUDGET) "$(BUILD_DIR)/fuzz/runs/$$t"; \
 	done
 
 # ---- cleaning -----------------------------------------------------------------------------

@@ -181,36 +181,43 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   (void)hx;
 }
 
-// Reported infeasible: no point of the box |x_j| <= R holds every row with a margin, R a million
-// times the size of the data (the unconstrained minimiser, the bounds over their row norms).
-// Rows whose angle to the others is below the solver's pivot tolerance (1e-6 rad) count as
-// parallel: their only common points, if any, lie farther out than that.
+// Reported infeasible: no point holds every row with a margin within the reach that the solver's
+// Farkas test proves (active_set.hpp): in w = L'x, the metric of the cost, rows lo <= m_i w <= hi
+// with m_i = L^-1 a_i, out to 1e5 (the solver's 1e6, less its rounding) times the problem's size
+// there, |v|_1 + max |b_i| / |m_i| with v = L^-1 f the unconstrained minimiser. Farther out a
+// point would cost 1e10 times the problem's scale. (If H is not positive definite in long double,
+// the box is |x| <= 1e6 times the bounds over their row norms, in x.)
 void check_infeasible(const Problem& p) {
-  long double l[kV * kV], x[kV], size = 1, scale = 1;
-  if (cholesky(p, l)) {  // x = -H^-1 f
-    for (int j = 0; j < p.n; ++j) {
-      x[j] = -(long double)p.f[j];
-      for (int k = 0; k < j; ++k) x[j] -= l[j * p.n + k] * x[k];
-      x[j] /= l[j * p.n + j];
-    }
-    for (int j = p.n - 1; j >= 0; --j) {
-      for (int k = j + 1; k < p.n; ++k) x[j] -= l[k * p.n + j] * x[k];
-      x[j] /= l[j * p.n + j];
-      size = std::fmax(size, std::fabs(x[j]));
-    }
-  }
+  using L = long double;
+  L l[kV * kV], m[kR * kV], scale = 0;  // scale: the largest bound over its row norm
+  const bool in_w = cholesky(p, l);
   for (int i = 0; i < p.m; ++i) {
-    long double nrm = 0;
-    for (int j = 0; j < p.n; ++j) nrm += (long double)p.A[i * p.n + j] * p.A[i * p.n + j];
-    nrm = std::sqrt(nrm);
-    const double bounds[2] = {p.lo[i], p.hi[i]};
-    for (double b : bounds)
-      if (std::isfinite(b)) {
-        scale = std::fmax(scale, std::fabs((long double)b));
-        if (nrm > 0) size = std::fmax(size, std::fabs((long double)b) / nrm);
+    L nrm = 0;
+    for (int j = 0; j < p.n; ++j) {  // m_i = L^-1 a_i (or a_i itself)
+      L e = p.A[i * p.n + j];
+      if (in_w) {
+        for (int k = 0; k < j; ++k) e -= l[j * p.n + k] * m[i * p.n + k];
+        e /= l[j * p.n + j];
       }
+      m[i * p.n + j] = e;
+      nrm += e * e;
+    }
+    nrm = std::sqrt(nrm);
+    for (double b : {p.lo[i], p.hi[i]})
+      if (std::isfinite(b) && nrm > 0) scale = std::fmax(scale, std::fabs((L)b) / nrm);
   }
-  const long double t = fuzz::least_violation<kV, kR>(p.n, p.m, p.A, p.lo, p.hi, 1e6L * size);
+  L size = scale;
+  if (in_w) {
+    L v[kV], v_norm = 0;
+    for (int j = 0; j < p.n; ++j) {  // v = L^-1 f
+      v[j] = p.f[j];
+      for (int k = 0; k < j; ++k) v[j] -= l[j * p.n + k] * v[k];
+      v[j] /= l[j * p.n + j];
+      v_norm += std::fabs(v[j]);
+    }
+    size += v_norm;
+  }
+  const L t = fuzz::least_violation<kV, kR, L>(p.n, p.m, m, p.lo, p.hi, (in_w ? 1e5L : 1e6L) * std::fmax(size, L(1e-300)));
   FUZZ_CHECK(!(t < -1e-7L * scale), "reported infeasible, but every row holds with margin %.3Lg", -t);
 }
 

@@ -181,8 +181,8 @@ long double phase1(int n, int m, const long double* G, const long double* h) {
 // Phase-1 of lo <= A x <= hi (rows of A: n entries, row-major, +-inf bounds allowed) within the
 // box |x_j| <= radius (infinite: none): the least worst violation in distance (rows scaled to
 // unit norm), floored at -1. Zero rows are checked directly (a violated one gives +inf).
-template <int MaxN, int MaxRows>
-long double least_violation(int n, int m, const double* A, const double* lo, const double* hi,
+template <int MaxN, int MaxRows, typename T = double>
+long double least_violation(int n, int m, const T* A, const double* lo, const double* hi,
                             long double radius = std::numeric_limits<long double>::infinity()) {
   static long double G[(2 * MaxRows + 2 * MaxN) * MaxN], h[2 * MaxRows + 2 * MaxN];
   int k = 0;
