@@ -222,8 +222,11 @@ class ActiveSetSolver {
   // after the scaling of large data (2^-997 at |x| = 1e300) it exceeded the scaled limits
   // themselves, so kOptimal plans broke a 1e-3 limit by up to 9e-5 of it.
   S tolerance(const Rows& rows, int i, const S* lo, const S* hi, S mag) const {
+    return tolerance(rows, i, lo, hi) + rounding(rows) * mag;
+  }
+  S tolerance(const Rows& rows, int i, const S* lo, const S* hi) const {  // at mag = 0
     const S b = scale_of(lo[i], hi[i]), size = scale_ ? scale_[i] * scale_factor_ : b;
-    return SolverTolerances<S>::feasibility * size + rounding(rows) * (mag + b) +
+    return SolverTolerances<S>::feasibility * size + rounding(rows) * b +
            S(4) * S(rows.vars() + 2) * std::numeric_limits<S>::denorm_min();
   }
   S shift_of(const Rows& rows, int row, int side) const {
@@ -448,18 +451,31 @@ class ActiveSetSolver {
   // plus extra (scaled by the row norm). Ties: lowest index. A hard row whose other side is in W
   // is skipped: that side is exactly dependent (-e), and lo <= hi, so it can only look violated
   // through rounding -- adding it made W singular and let the multipliers diverge.
+  // The same pass makes the certificate's check of these rows at this w (their own tolerances
+  // with the rounding of each product, mag_), kept in cert_row_, cert_side_: when the search
+  // finds nothing and certify() need not refine w, that is its verdict, and the rows are not
+  // passed over a second time (a third of a warm step's work).
   void most_violated(const Rows& rows, const S* lo, const S* hi, S extra, int& row, int& side) {
-    S worst = 0;
+    S worst = 0, cert_worst = 0;
     side = 0;
+    cert_side_ = 0;
     rows.products(w_, products_);
+    rows.magnitudes(w_, mag_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
       const S c = products_[i], d = rows.shared(i, w_), inv = rows.inv_norm(i);
-      const S tol = tolerance(rows, i, lo, hi, 0) + extra / inv;
+      const S own = tolerance(rows, i, lo, hi), tol = own + extra / inv;
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
-      if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
-      if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
+      const S up_distance = up * inv, dn_distance = dn * inv;
+      if (!(in & kUpper) && up > tol && up_distance > worst) worst = up_distance, row = i, side = 1;
+      if (!(in & kLower) && dn > tol && dn_distance > worst) worst = dn_distance, row = i, side = -1;
+      if (side != 0) continue;  // a row enters: the certificate's verdict is not needed
+      const S cert_tol = own + rounding(rows) * mag_[i];
+      if (!(in & kUpper) && up > cert_tol && up_distance > cert_worst)
+        cert_worst = up_distance, cert_row_ = i, cert_side_ = 1;
+      if (!(in & kLower) && dn > cert_tol && dn_distance > cert_worst)
+        cert_worst = dn_distance, cert_row_ = i, cert_side_ = -1;
     }
   }
 
@@ -488,9 +504,9 @@ class ActiveSetSolver {
   Verdict certify(const Rows& rows, const S* lo, const S* hi, bool products_current, int& row,
                   int& side) {
     const int n = rows.vars(), m = num_active_;
-    // First w as the search left it (products_current: products_ are its products): for
-    // ordinary data W holds there to the rows' own tolerances, and nothing is refined or
-    // recomputed. Otherwise each refinement pass shrinks the error of w by about
+    // First w as the search left it (products_current: products_, mag_ and cert_row_ are the
+    // search's at this w): for ordinary data W holds there to the rows' own tolerances, and
+    // nothing is refined or recomputed. Otherwise each refinement pass shrinks the error of w by about
     // eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data, up to a
     // few dozen when |v| exceeds the bounds by 1e300. Stop when W holds or a pass no longer
     // halves any row's residual.
@@ -499,7 +515,7 @@ class ActiveSetSolver {
     for (int pass = 0;; ++pass) {
       for (int j = 0; j < n; ++j)
         if (!std::isfinite(w_[j])) return Verdict::kResidual;
-      rows.magnitudes(w_, mag_);
+      if (refined || !products_current) rows.magnitudes(w_, mag_);
       bool at_bounds = true, exact = true, progress = false;
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
@@ -532,9 +548,13 @@ class ActiveSetSolver {
       if (-lambda_[k] > 16 * eps() * lmax) return Verdict::kResidual;
       lambda_[k] = 0;  // zero within rounding (a degenerate row)
     }
+    if (!refined && products_current) {  // the search's pass checked every row at this w
+      row = cert_row_, side = cert_side_;
+      return side == 0 ? Verdict::kCertified : Verdict::kViolated;
+    }
     S worst = 0;
     side = 0;
-    if (refined || !products_current) rows.products(w_, products_);
+    rows.products(w_, products_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
@@ -568,6 +588,7 @@ class ActiveSetSolver {
   S noise_ = 0;
   S products_[kMaxRows];
   S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate)
+  int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
 };
 
