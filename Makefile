@@ -35,7 +35,7 @@ APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
   qemu-system-arm teensy-loader-cli clang libclang-rt-14-dev
 PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja \
-  tqdm dask distributed
+  tqdm dask distributed hypothesis
 
 export DEBIAN_FRONTEND := noninteractive
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
