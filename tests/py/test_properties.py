@@ -10,7 +10,7 @@ Runs are reproducible and bounded: derandomize=True (a fixed seed), no example d
 deadline, a fixed number of examples per test (the numbers at @examples).
 
 Where a property found a defect of the library, the case is kept out of the property (an assume
-naming the finding) and reproduced by a strict xfail test at the end of the file (FINDING 1-3),
+naming the finding) and reproduced by a strict xfail test at the end of the file (FINDING 1-4),
 which fails as soon as the library is fixed, so that the exclusion is then removed.
 
 Only sizes that the default build and the reduced grid of a quick local build both have are used,
@@ -56,20 +56,24 @@ def examples(n):
 
 # ---- strategies -------------------------------------------------------------------------------
 # Built once: hypothesis validates a strategy the first time it draws from it, and building them
-# per draw spent most of the run in that validation.
-def _magnitudes(exponents):
-    """Positive floats m * 10^e, m in [1, 10), e from the list."""
-    return st.builds(lambda m, e: m * 10.0**e, st.floats(1.0, 9.999), st.sampled_from(list(exponents)))
+# per draw spent most of the run in that validation. A magnitude is one draw, 10^t for a float t.
+def _magnitudes(low, high):
+    """Positive floats 10^t, t in [low, high]."""
+    return st.floats(float(low), float(high)).map(lambda t: 10.0**t)
 
 
-MAGNITUDE = _magnitudes(range(-12, 13))  # 1e-12 ... 1e13
-MODERATE = _magnitudes(range(-3, 4))  # 1e-3 ... 1e4
-MAGNITUDE_OR_HUGE = _magnitudes([*range(-12, 13), 50, 100, 200, 300])  # and 1e50 ... 1e301
-HORIZON = _magnitudes(range(-3, 3))  # 1e-3 ... 1e3 s
+def _huge(t):
+    """10^t up to t = 13, then t in (13, 17] stretched over 10^50 ... 10^301."""
+    return 10.0**t if t <= 13 else 10.0 ** (50.0 + (t - 13.0) * 62.75)
+
+
+MAGNITUDE = _magnitudes(-12, 13)  # 1e-12 ... 1e13
+MODERATE = _magnitudes(-3, 4)  # 1e-3 ... 1e4
+MAGNITUDE_OR_HUGE = st.floats(-12.0, 17.0).map(_huge)  # and 1e50 ... 1e301, one time in seven
+HORIZON = _magnitudes(-3, 3)  # 1e-3 ... 1e3 s
 _SIGN = st.sampled_from([1.0, -1.0, 1.0, -1.0, 0.0])  # 0 one time in five
 SIGNED = st.builds(operator.mul, _SIGN, MAGNITUDE)
 SIGNED_OR_HUGE = st.builds(operator.mul, _SIGN, MAGNITUDE_OR_HUGE)
-ZERO_OR = functools.partial(st.one_of, st.just(0.0))  # ZERO_OR(MAGNITUDE): 0 half the time
 GAP = st.one_of(st.just(0.0), st.just(INF), MAGNITUDE)  # a distance to a bound: 0, any, none
 
 # One axis' (min, max): none, symmetric, one-sided at any value (0 included), an interval (which
@@ -107,30 +111,44 @@ def states(q, huge=True):
                      st.one_of(st.none(), vectors(q, SIGNED)))
 
 
+@functools.lru_cache(maxsize=None)
+def zero_or(strategy):
+    """0 half the time, else strategy."""
+    return st.one_of(st.just(0.0), strategy)
+
+
+QUADRATURES = st.sampled_from(["exact", "fejer"])
+UNITS = st.sampled_from(["physical", "tau"])
+CONSTRAINT_POINTS = st.sampled_from(["nodes_and_start", "nodes"])
+APPLIED_CONTROLS = st.sampled_from(["sample_mean", "start"])
+FALLBACKS = st.sampled_from(["zero", "previous_plan"])
+PERIOD_FRACTION = st.one_of(st.just(0.0), st.floats(0.01, 1.0))  # of the horizon; 0: none
+
+
 @st.composite
 def options_for(draw, q, hard=False, weights=MAGNITUDE):
     """Controller options for q axes: weights, slack weight and softness from `weights`, limits
     from LIMIT_PAIR, every enumerated option, a control period (0, or up to the horizon) and the
     fallback. hard=True: every limit hard."""
     horizon = draw(HORIZON)
-    period = draw(st.one_of(st.just(0.0), st.floats(0.01, 1.0).map(lambda f: f * horizon)))
+    period = draw(PERIOD_FRACTION) * horizon
     u_min, u_max = draw(limits(q))
     v_min, v_max = draw(limits(q))
     return dict(
         horizon=horizon,
         control_weight=draw(weights),  # > 0: the cost is strictly convex
-        position_weight=draw(ZERO_OR(weights)),
-        velocity_weight=draw(ZERO_OR(weights)),
+        position_weight=draw(zero_or(weights)),
+        velocity_weight=draw(zero_or(weights)),
         slack_weight=draw(weights),
         u_min=u_min, u_max=u_max, v_min=v_min, v_max=v_max,
-        u_softness=0.0 if hard else draw(ZERO_OR(weights)),
-        v_softness=0.0 if hard else draw(ZERO_OR(weights)),
-        quadrature=draw(st.sampled_from(["exact", "fejer"])),
-        units=draw(st.sampled_from(["physical", "tau"])),
-        constraint_points=draw(st.sampled_from(["nodes_and_start", "nodes"])),
-        applied_control=draw(st.sampled_from(["sample_mean", "start"])),
+        u_softness=0.0 if hard else draw(zero_or(weights)),
+        v_softness=0.0 if hard else draw(zero_or(weights)),
+        quadrature=draw(QUADRATURES),
+        units=draw(UNITS),
+        constraint_points=draw(CONSTRAINT_POINTS),
+        applied_control=draw(APPLIED_CONTROLS),
         control_period=period,
-        fallback=draw(st.sampled_from(["zero", "previous_plan"] if period > 0 else ["zero"])),
+        fallback=draw(FALLBACKS) if period > 0 else "zero",
     )
 
 
@@ -282,9 +300,9 @@ def test_a_step_is_optimal_within_its_hard_limits_or_a_reported_failure(problem,
         assert r.source == "previous_plan" and options["fallback"] == "previous_plan"
         assert plan is not None
         ts = options["control_period"]
-        assert (age + 1) * ts <= options["horizon"]
+        assert age * ts + ts <= options["horizon"]  # as the library forms it
         if options["applied_control"] == "sample_mean":
-            (_, v0, _), (_, v1, _) = ctl.evaluate(age * ts), ctl.evaluate((age + 1) * ts)
+            (_, v0, _), (_, v1, _) = ctl.evaluate(age * ts), ctl.evaluate(age * ts + ts)
             expected, scale = (v1 - v0) / ts, (np.abs(v0) + np.abs(v1)) / ts
         else:
             expected = ctl.evaluate(age * ts)[2]
@@ -419,80 +437,100 @@ def bad_vectors(q, nan_only=False):
     )
 
 
+# (option, its bad value from (options, q), exception); None: a cost that is not strictly convex,
+# which the library refuses (MPC3_INVALID_DATA) without naming a field.
+BAD_OPTIONS = st.sampled_from([
+    ("control_weight", lambda o, q: -1.0, ValueError),
+    ("position_weight", lambda o, q: math.nan, ValueError),
+    ("velocity_weight", lambda o, q: INF, ValueError),
+    ("u_softness", lambda o, q: -1e-9, ValueError),
+    ("v_softness", lambda o, q: math.nan, ValueError),
+    ("horizon", lambda o, q: 0.0, ValueError),
+    ("horizon", lambda o, q: -o["horizon"], ValueError),
+    ("horizon", lambda o, q: INF, ValueError),
+    ("slack_weight", lambda o, q: 0.0, ValueError),
+    ("control_period", lambda o, q: -1.0, ValueError),
+    ("control_period", lambda o, q: 2 * o["horizon"], ValueError),  # longer than the horizon
+    ("quadrature", lambda o, q: "gauss", ValueError),
+    ("units", lambda o, q: 1, TypeError),
+    ("max_iterations", lambda o, q: 0, ValueError),
+    ("max_iterations", lambda o, q: 2.5, TypeError),
+    ("warm_start", lambda o, q: "yes", TypeError),
+    ("u_min", lambda o, q: [0.0] * (q + 1), ValueError),
+    ("bogus", lambda o, q: 1.0, TypeError),
+    (None, lambda o, q: dict(control_weight=0.0, position_weight=0.0, velocity_weight=0.0), ValueError),
+])
+# (name in the message, obstacle_poses, other keywords, exception) of a keep-out step.
+BAD_KEEPOUT_STEPS = st.sampled_from([
+    ("obstacle_poses[0] position", [([np.nan, 0.0, 0.0], IDENTITY)], {}, ValueError),
+    ("obstacle_poses[0] quaternion", [(np.zeros(3), [2.0, 0.0, 0.0, 0.0])], {}, ValueError),
+    ("obstacle_poses[0] quaternion", [(np.zeros(3), np.full(4, np.nan))], {}, ValueError),
+    ("obstacle_poses", [(np.zeros(3), IDENTITY)] * 2, {}, ValueError),
+    ("obstacle_poses[0]", [np.zeros(3)], {}, TypeError),
+    ("chaser_attitude", [(np.zeros(3), IDENTITY)], {"chaser_attitude": [1.0, 1.0, 0.0, 0.0]}, ValueError),
+    ("obstacle_paths[0]", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [np.zeros((2, 3))]}, ValueError),
+    ("obstacle_paths", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [None, None]}, ValueError),
+])
+# (name in the message, set_keepout keywords, exception).
+BAD_SET_KEEPOUT = st.sampled_from([
+    ("threshold", {"threshold": 0.0}, ValueError),
+    ("threshold", {"threshold": math.nan}, ValueError),
+    ("softness", {"softness": -1.0}, ValueError),
+    ("passes", {"passes": 0}, ValueError),
+    ("activation_radius", {"activation_radius": -1.0}, ValueError),
+    ("lp_iterations", {"lp_iterations": 0}, ValueError),
+    ("obstacles[0]", {"obstacles": ["box"]}, TypeError),
+    ("obstacles", {"obstacles": [OBSTACLE] * 64}, ValueError),
+    ("chaser", {"chaser": "box"}, TypeError),
+])
+CALLS = st.sampled_from(["step", "qp", "set_limits", "configure"])
+CALLS_WITH_KEEPOUT = st.sampled_from(["step", "qp", "set_limits", "configure", "keep-out step",
+                                      "set_keepout"])
+LIMIT_NAMES = st.sampled_from(["u_min", "u_max", "v_min", "v_max"])
+BAD_LIMITS = st.sampled_from(["bad vector", "min > max", "+inf min or -inf max"])
+STEP_NAMES = st.sampled_from(STEP_ARGUMENTS)
+
+
 @st.composite
 def bad_calls(draw, q, options, keepout):
     """(description, call(ctl), exception, name or None): one call with one bad argument."""
     state = draw(states(q, huge=False))
-    kind = draw(st.sampled_from(["step", "qp", "set_limits", "configure"]
-                                + (["keep-out step", "set_keepout"] if keepout else [])))
+    kind = draw(CALLS_WITH_KEEPOUT if keepout else CALLS)
     if kind in ("step", "qp"):
-        name = draw(st.sampled_from(STEP_ARGUMENTS))
+        name = draw(STEP_NAMES)
         value, exc = draw(bad_vectors(q))
-        args = dict(zip(STEP_ARGUMENTS, state), **{name: value})
+        args = dict(zip(STEP_ARGUMENTS, state))
+        args[name] = value
         poses = {"obstacle_poses": [(np.zeros(3), IDENTITY)]} if keepout and kind == "step" else {}
         return f"{kind} {name}={value!r}", lambda c: getattr(c, kind)(**args, **poses), exc, name
     if kind == "set_limits":
-        name = draw(st.sampled_from(["u_min", "u_max", "v_min", "v_max"]))
-        other = {"u_min": "u_max", "u_max": "u_min", "v_min": "v_max", "v_max": "v_min"}[name]
-        size = draw(MAGNITUDE)
-        how = draw(st.sampled_from(["bad vector", "min > max", "+inf min / -inf max"]))
+        name = draw(LIMIT_NAMES)
+        how = draw(BAD_LIMITS)
         if how == "bad vector":
             value, exc = draw(bad_vectors(q, nan_only=True))
             kwargs = {name: value}
-        elif how == "min > max":  # both given, crossed on one axis
+        elif how == "min > max":  # both given, crossed on one axis: the message names the min
+            size = draw(MAGNITUDE)
             lo, hi = np.full(q, -size), np.full(q, size)
             lo[draw(st.integers(0, q - 1))] = 2 * size
-            kwargs = {name: lo if name.endswith("min") else hi, other: hi if name.endswith("min") else lo}
-            exc = ValueError
-            name = name[0] + "_min"  # the message names the min
+            kwargs = {name[0] + "_min": lo, name[0] + "_max": hi}
+            exc, name = ValueError, name[0] + "_min"
         else:
             kwargs = {name: np.full(q, INF if name.endswith("min") else -INF)}
             exc = ValueError
         return f"set_limits({kwargs!r})", lambda c: c.set_limits(**kwargs), exc, name
     if kind == "configure":
-        name, value, exc = draw(st.sampled_from([
-            ("control_weight", -1.0, ValueError), ("position_weight", math.nan, ValueError),
-            ("velocity_weight", INF, ValueError), ("u_softness", -1e-9, ValueError),
-            ("v_softness", math.nan, ValueError), ("horizon", 0.0, ValueError),
-            ("horizon", -options["horizon"], ValueError), ("horizon", INF, ValueError),
-            ("slack_weight", 0.0, ValueError), ("control_period", -1.0, ValueError),
-            ("control_period", 2 * options["horizon"], ValueError),
-            ("quadrature", "gauss", ValueError), ("units", 1, TypeError),
-            ("max_iterations", 0, ValueError), ("max_iterations", 2.5, TypeError),
-            ("warm_start", "yes", TypeError), ("u_min", [0.0] * (q + 1), ValueError),
-            ("bogus", 1.0, TypeError),
-            ("control_weight", 0.0, ValueError),  # with the next two: H = 0 (not strictly convex)
-        ]))
-        kwargs = {name: value}
-        if name == "control_weight" and value == 0.0:
-            kwargs.update(position_weight=0.0, velocity_weight=0.0)
-            name = None  # the library refuses it (MPC3_INVALID_DATA) without naming a field
+        name, make, exc = draw(BAD_OPTIONS)
+        value = make(options, q)
+        kwargs = value if name is None else {name: value}
         return f"configure({kwargs!r})", lambda c: c.configure(**kwargs), exc, name
     if kind == "keep-out step":
-        name, poses, extra, exc = draw(st.sampled_from([
-            ("obstacle_poses[0] position", [([np.nan, 0.0, 0.0], IDENTITY)], {}, ValueError),
-            ("obstacle_poses[0] quaternion", [(np.zeros(3), [2.0, 0.0, 0.0, 0.0])], {}, ValueError),
-            ("obstacle_poses[0] quaternion", [(np.zeros(3), np.full(4, np.nan))], {}, ValueError),
-            ("obstacle_poses", [(np.zeros(3), IDENTITY)] * 2, {}, ValueError),
-            ("obstacle_poses[0]", [np.zeros(3)], {}, TypeError),
-            ("chaser_attitude", [(np.zeros(3), IDENTITY)], {"chaser_attitude": [1.0, 1.0, 0.0, 0.0]},
-             ValueError),
-            ("obstacle_paths[0]", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [np.zeros((2, 3))]},
-             ValueError),
-            ("obstacle_paths", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [None, None]}, ValueError),
-        ]))
+        name, poses, extra, exc = draw(BAD_KEEPOUT_STEPS)
         return (f"keep-out step {name}",
                 lambda c: c.step(*state, obstacle_poses=poses, **extra), exc, name)
-    name, kwargs, exc = draw(st.sampled_from([
-        ("threshold", {"threshold": 0.0}, ValueError), ("threshold", {"threshold": math.nan}, ValueError),
-        ("softness", {"softness": -1.0}, ValueError), ("passes", {"passes": 0}, ValueError),
-        ("activation_radius", {"activation_radius": -1.0}, ValueError),
-        ("lp_iterations", {"lp_iterations": 0}, ValueError),
-        ("obstacles[0]", {"obstacles": ["box"]}, TypeError),
-        ("obstacles", {"obstacles": [OBSTACLE] * 64}, ValueError),
-        ("chaser", {"chaser": "box"}, TypeError),
-    ]))
-    arguments = dict(dict(chaser=CHASER, obstacles=[OBSTACLE]), **kwargs)
+    name, kwargs, exc = draw(BAD_SET_KEEPOUT)
+    arguments = dict(chaser=CHASER, obstacles=[OBSTACLE])
+    arguments.update(kwargs)
     return f"set_keepout({kwargs!r})", lambda c: c.set_keepout(**arguments), exc, name
 
 
@@ -704,7 +742,7 @@ def feasible_qps(draw):
     rows = draw(st.integers(0, 12))
     unit = st.floats(-1.0, 1.0)
     M = np.array(draw(st.lists(unit, min_size=nv * nv, max_size=nv * nv))).reshape(nv, nv)
-    H = M.T @ M + draw(_magnitudes(range(-6, 1))) * np.eye(nv)
+    H = M.T @ M + draw(_magnitudes(-6, 0)) * np.eye(nv)
     H = (H + H.T) / 2
     scale = math.ldexp(1.0, draw(st.integers(-20, 20)))
     f = scale * np.array(draw(st.lists(unit, min_size=nv, max_size=nv)))
@@ -717,6 +755,13 @@ def feasible_qps(draw):
     return H, f, A, lo, hi, x0
 
 
+def dependent_zero_equalities(A, lo, hi):
+    """Equality rows (lo = hi) that are linearly dependent, one of them with the bound 0
+    (FINDING 4)."""
+    equal = lo == hi
+    return bool(np.any(lo[equal] == 0)) and np.linalg.matrix_rank(A[equal]) < int(equal.sum())
+
+
 @examples(200)
 @given(feasible_qps())
 def test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed(qp):
@@ -726,6 +771,7 @@ def test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed(qp):
     rounding, and each multiplier of the sign of its side (> 0 only at the upper bound, < 0 only
     at the lower, mpc3.h) and zero off its bounds."""
     H, f, A, lo, hi, x0 = qp
+    assume(not dependent_zero_equalities(A, lo, hi))  # FINDING 4
     solver = QpSolver(H.shape[0], A.shape[0])
     assert solver.setup(H, A) is Status.OPTIMAL
     r = solver.solve(f, lo, hi)
@@ -845,3 +891,20 @@ def test_finding_3_a_warm_started_plan_keeps_the_documented_1e_9():
     assert r.ok and r.iterations == 0
     control = ctl.evaluate(ctl.node_times)[2][:, 0]
     assert np.max(control) - options["u_max"] <= 1e-9 * abs(options["u_min"])
+
+
+@pytest.mark.xfail(strict=True, reason="FINDING 4: consistent equality rows reported INFEASIBLE")
+def test_finding_4_redundant_equality_rows_with_a_zero_bound_are_not_infeasible():
+    """Found by test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed (with 10
+    times its examples). Four equality rows on three variables, the third the difference of the
+    second and the fourth, all consistent: x = (1, 1, 1) holds each exactly, and x is the
+    minimiser. QpSolver reports INFEASIBLE (0 iterations), in 18 of the 24 orders of the rows,
+    for H = I and H = 1e-6 I alike. With x = (1, 2, 3) and the bounds A x (none of them 0) it is
+    OPTIMAL: a row whose bounds are 0 has no size, so its tolerance is the rounding alone, and the
+    rounding residue of the dependent row seems to be taken for a proof of infeasibility. (Maybe
+    the open fuzz finding fuzz/findings/fuzz_dense_qp-false-infeasible.)"""
+    A = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, -1.0, 2.0], [0.0, 1.0, -1.0]])
+    b = np.array([1.0, 0.0, 0.0, 0.0])
+    solver = QpSolver(3, 4)
+    solver.setup(np.eye(3), A)
+    assert solver.solve(np.zeros(3), b, b).status is not Status.INFEASIBLE
