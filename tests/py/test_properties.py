@@ -41,7 +41,8 @@ INF = math.inf
 SIZES = [s for s in ((3, 1), (3, 3), (8, 1), (8, 3)) if s in set(mpc3_c.supported_sizes())]
 DISCRETE_SIZES = [s for s in ((5, 1),) if s in set(mpc3_c.supported_discrete_sizes())]
 if not SIZES:
-    pytest.skip("none of the sizes (3|8, 1|3) is compiled into this libmpc3_c", allow_module_level=True)
+    pytest.skip("none of the sizes (3|8, 1|3) is compiled into this libmpc3_c",
+                allow_module_level=True)
 
 
 # MPC3_PROPERTY_SCALE=k runs k times as many examples (a longer search; the default is CI's).
@@ -123,13 +124,14 @@ CONSTRAINT_POINTS = st.sampled_from(["nodes_and_start", "nodes"])
 APPLIED_CONTROLS = st.sampled_from(["sample_mean", "start"])
 FALLBACKS = st.sampled_from(["zero", "previous_plan"])
 PERIOD_FRACTION = st.one_of(st.just(0.0), st.floats(0.01, 1.0))  # of the horizon; 0: none
+MAX_ITERATIONS = st.one_of(st.just(1000), st.integers(1, 6))  # the default, or a cap that bites
 
 
 @st.composite
 def options_for(draw, q, hard=False, weights=MAGNITUDE):
     """Controller options for q axes: weights, slack weight and softness from `weights`, limits
-    from LIMIT_PAIR, every enumerated option, a control period (0, or up to the horizon) and the
-    fallback. hard=True: every limit hard."""
+    from LIMIT_PAIR, every enumerated option, the iteration cap, a control period (0, or up to
+    the horizon) and the fallback. hard=True: every limit hard."""
     horizon = draw(HORIZON)
     period = draw(PERIOD_FRACTION) * horizon
     u_min, u_max = draw(limits(q))
@@ -147,6 +149,7 @@ def options_for(draw, q, hard=False, weights=MAGNITUDE):
         units=draw(UNITS),
         constraint_points=draw(CONSTRAINT_POINTS),
         applied_control=draw(APPLIED_CONTROLS),
+        max_iterations=draw(MAX_ITERATIONS),
         control_period=period,
         fallback=draw(FALLBACKS) if period > 0 else "zero",
     )
@@ -252,12 +255,14 @@ def hard_limit_violations(ctl, result, options, state):
     start = options["constraint_points"] == "nodes_and_start"
     broken = []
     if options["u_softness"] == 0:
-        broken += outside(control, options["u_min"], options["u_max"], u_tol, "control at the nodes")
+        broken += outside(control, options["u_min"], options["u_max"], u_tol,
+                          "control at the nodes")
         if start:
             broken += outside(result.control[None, :], options["u_min"], options["u_max"], u_tol,
                               "applied control")
     if options["v_softness"] == 0:
-        broken += outside(velocity, options["v_min"], options["v_max"], v_tol, "velocity at the nodes")
+        broken += outside(velocity, options["v_min"], options["v_max"], v_tol,
+                          "velocity at the nodes")
         if start and options["control_period"] > 0:
             at_period = ctl.evaluate(options["control_period"])[1][None, :]
             broken += outside(at_period, options["v_min"], options["v_max"], v_tol,
@@ -270,7 +275,8 @@ def hard_limit_violations(ctl, result, options, state):
 @given(problems(), st.data())
 def test_a_step_is_optimal_within_its_hard_limits_or_a_reported_failure(problem, data):
     """For finite states, targets, weights and limits of any magnitude, Controller() and step never
-    raise. A step is either OPTIMAL, with finite control, plan and slack and every hard limit held
+    raise. Its iterations are at most the cap, and equal to it for ITERATION_LIMIT. A step is
+    either OPTIMAL, with finite control, plan and slack and every hard limit held
     (hard_limit_violations), or a solver failure: alpha and slack NaN, the plan kept, plan_age
     counting the failures since the last plan, and the fallback control -- zero, or the previous
     plan continued (its control k periods on, clamped to [u_min, u_max])."""
@@ -281,6 +287,9 @@ def test_a_step_is_optimal_within_its_hard_limits_or_a_reported_failure(problem,
         state = data.draw(states(q), label="state")
         r = ctl.step(*state)
         note(repr(r))
+        assert 0 <= r.iterations <= options["max_iterations"]
+        if r.status is Status.ITERATION_LIMIT:
+            assert r.iterations == options["max_iterations"]
         if r.status is Status.OPTIMAL:
             assert np.isfinite(r.control).all() and np.isfinite(r.alpha).all()
             assert math.isfinite(r.slack)
@@ -391,14 +400,13 @@ def test_a_discrete_step_is_optimal_within_its_hard_limits_or_a_reported_failure
         data_size = max(np.max(np.abs(x - xt)) / dt**2, np.max(np.abs(v)) / dt,
                         0.0 if vt is None else np.max(np.abs(vt)) / dt)
         plan = np.abs(u).sum(axis=0)
+        u_min, u_max, v_min, v_max = (options[k] for k in ("u_min", "u_max", "v_min", "v_max"))
         broken = []
         if options["u_softness"] == 0:
-            broken += outside(u, options["u_min"], options["u_max"],
-                              tolerance(options["u_min"], options["u_max"], plan, data_size), "control")
+            broken += outside(u, u_min, u_max, tolerance(u_min, u_max, plan, data_size), "control")
         if options["v_softness"] == 0:
-            broken += outside(velocity, options["v_min"], options["v_max"],
-                              tolerance(options["v_min"], options["v_max"], np.abs(v) + dt * plan,
-                                        data_size * dt), "velocity")
+            v_tol = tolerance(v_min, v_max, np.abs(v) + dt * plan, data_size * dt)
+            broken += outside(velocity, v_min, v_max, v_tol, "velocity")
         assert broken == []
 
 
@@ -458,7 +466,8 @@ BAD_OPTIONS = st.sampled_from([
     ("warm_start", lambda o, q: "yes", TypeError),
     ("u_min", lambda o, q: [0.0] * (q + 1), ValueError),
     ("bogus", lambda o, q: 1.0, TypeError),
-    (None, lambda o, q: dict(control_weight=0.0, position_weight=0.0, velocity_weight=0.0), ValueError),
+    (None, lambda o, q: dict(control_weight=0.0, position_weight=0.0, velocity_weight=0.0),
+     ValueError),
 ])
 # (name in the message, obstacle_poses, other keywords, exception) of a keep-out step.
 BAD_KEEPOUT_STEPS = st.sampled_from([
@@ -467,8 +476,10 @@ BAD_KEEPOUT_STEPS = st.sampled_from([
     ("obstacle_poses[0] quaternion", [(np.zeros(3), np.full(4, np.nan))], {}, ValueError),
     ("obstacle_poses", [(np.zeros(3), IDENTITY)] * 2, {}, ValueError),
     ("obstacle_poses[0]", [np.zeros(3)], {}, TypeError),
-    ("chaser_attitude", [(np.zeros(3), IDENTITY)], {"chaser_attitude": [1.0, 1.0, 0.0, 0.0]}, ValueError),
-    ("obstacle_paths[0]", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [np.zeros((2, 3))]}, ValueError),
+    ("chaser_attitude", [(np.zeros(3), IDENTITY)], {"chaser_attitude": [1.0, 1.0, 0.0, 0.0]},
+     ValueError),
+    ("obstacle_paths[0]", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [np.zeros((2, 3))]},
+     ValueError),
     ("obstacle_paths", [(np.zeros(3), IDENTITY)], {"obstacle_paths": [None, None]}, ValueError),
 ])
 # (name in the message, set_keepout keywords, exception).
@@ -534,7 +545,14 @@ def bad_calls(draw, q, options, keepout):
     return f"set_keepout({kwargs!r})", lambda c: c.set_keepout(**arguments), exc, name
 
 
+def keepout_rows(ctl):
+    """The keep-out rows of the last step, bit for bit."""
+    return [(r["obstacle"], r["node"], bits(r["s"]), bits(r["gradient"]))
+            for r in ctl.keepout_rows()]
+
+
 def valid_step(ctl, state, keepout, obstacle):
+    """A step, with the obstacle's pose if keep-out is set."""
     if keepout:
         return ctl.step(*state, obstacle_poses=[(obstacle, IDENTITY)])
     return ctl.step(*state)
@@ -558,7 +576,8 @@ def test_a_bad_call_raises_naming_the_argument_and_changes_nothing(problem, data
     obstacle = data.draw(vectors(3, st.floats(-1.0, 1.0)), label="obstacle") if keepout else None
     for _ in range(data.draw(st.integers(0, 2), label="steps before")):
         state = data.draw(states(q), label="state")
-        assert_same_step(valid_step(ctl, state, keepout, obstacle), valid_step(twin, state, keepout, obstacle))
+        assert_same_step(valid_step(ctl, state, keepout, obstacle),
+                         valid_step(twin, state, keepout, obstacle))
     what, call, exc, name = data.draw(bad_calls(q, options, keepout), label="bad call")
     with pytest.raises(exc) as info:
         call(ctl)
@@ -567,11 +586,11 @@ def test_a_bad_call_raises_naming_the_argument_and_changes_nothing(problem, data
     assert ctl.options == twin.options
     for _ in range(2):
         state = data.draw(states(q), label="state after")
-        assert_same_step(valid_step(ctl, state, keepout, obstacle), valid_step(twin, state, keepout, obstacle))
+        assert_same_step(valid_step(ctl, state, keepout, obstacle),
+                         valid_step(twin, state, keepout, obstacle))
         assert_same_plan(ctl, twin)
         if keepout:
-            assert [(r["obstacle"], r["node"], bits(r["s"]), bits(r["gradient"])) for r in ctl.keepout_rows()] == \
-                   [(r["obstacle"], r["node"], bits(r["s"]), bits(r["gradient"])) for r in twin.keepout_rows()]
+            assert keepout_rows(ctl) == keepout_rows(twin)
 
 
 # ---- determinism and set_limits ----------------------------------------------------------------
@@ -623,6 +642,16 @@ def test_the_same_calls_on_two_new_controllers_give_bitwise_the_same_results(pro
     assert_same_qp(a.qp(*state), b.qp(*state))
 
 
+LIMIT_CHANGES = st.sampled_from(["keep", "both", "min", "max"])
+
+
+def _beside(kept, gap, free, sign):
+    """kept + sign * gap where kept is finite, else free (a new bound on the other side of a kept
+    one, at that distance)."""
+    with np.errstate(invalid="ignore"):  # inf - inf where kept is infinite, not used
+        return np.where(np.isfinite(kept), kept + sign * gap, free)
+
+
 @st.composite
 def new_limits(draw, options, q):
     """set_limits keywords that are valid with the current limits: for each of u and v none
@@ -630,15 +659,13 @@ def new_limits(draw, options, q):
     kwargs = {}
     for kind in ("u", "v"):
         lo, hi = options[f"{kind}_min"], options[f"{kind}_max"]
-        how = draw(st.sampled_from(["keep", "both", "min", "max"]))
+        how = draw(LIMIT_CHANGES)
         if how == "both":
             kwargs[f"{kind}_min"], kwargs[f"{kind}_max"] = draw(limits(q))
-        elif how == "min":  # at or below the kept max
-            gap, free = draw(vectors(q, GAP)), draw(vectors(q, SIGNED))
-            kwargs[f"{kind}_min"] = np.where(np.isfinite(hi), np.where(np.isfinite(hi), hi, 0) - gap, free)
+        elif how == "min":
+            kwargs[f"{kind}_min"] = _beside(hi, draw(vectors(q, GAP)), draw(vectors(q, SIGNED)), -1)
         elif how == "max":
-            gap, free = draw(vectors(q, GAP)), draw(vectors(q, SIGNED))
-            kwargs[f"{kind}_max"] = np.where(np.isfinite(lo), np.where(np.isfinite(lo), lo, 0) + gap, free)
+            kwargs[f"{kind}_max"] = _beside(lo, draw(vectors(q, GAP)), draw(vectors(q, SIGNED)), +1)
     return kwargs
 
 
@@ -860,9 +887,9 @@ def test_finding_2_soft_limits_with_a_small_softness_are_not_infeasible():
     1e-12 ... 1e12; it now draws them from 1e-3 ... 1e4). A single soft limit, v in [0, 0] with
     softness 1e-6, a control weight of 1e-12: any plan is feasible with slack |v0| / 1e-6, yet
     the step is INFEASIBLE (physical and tau units alike; with softness 1e-3 NUMERICAL_FAILURE,
-    with 1 OPTIMAL; with control weight 1 and softness 1e-6 OPTIMAL). The slack column, small
-    against the rows after the transformation by the Cholesky factor of the small control weight,
-    is taken for none, and the dual ray "proves" the soft rows infeasible. Both u and v in
+    with 1 OPTIMAL; with control weight 1 and softness 1e-6 OPTIMAL). Presumably the slack
+    column, small against the rows after the transformation by the Cholesky factor of the small
+    control weight, is lost in rounding, and the dual ray then "proves" the soft rows infeasible. Both u and v in
     [0, 0] with softness 1e-12 and default weights fail the same way."""
     options = dict(horizon=1.0, control_weight=1e-12, position_weight=0.0, v_min=0.0, v_max=0.0,
                    v_softness=1e-6, control_period=1.0)
@@ -874,8 +901,8 @@ def test_finding_2_soft_limits_with_a_small_softness_are_not_infeasible():
 
 @pytest.mark.xfail(strict=True, reason="FINDING 3: a hard limit broken by 1.26e-9 of it")
 def test_finding_3_a_warm_started_plan_keeps_the_documented_1e_9():
-    """Found by the first property over more examples (it is rare: 2 of 12,000 steps; the 300
-    here do not meet one). docs/robustness.md: "No kOptimal plan breaks a hard limit by more
+    """Found by the checks of the first property over more random steps (it is rare: 2 of 36,000
+    steps; the examples here do not meet one). docs/robustness.md: "No kOptimal plan breaks a hard limit by more
     than 1e-9 of it at any magnitude". Here the second, warm-started step (0 iterations: the
     first step's working set certified as it is) is OPTIMAL with the control at the nodes 1.26e-9
     of the limit above u_max = -5.98e-10 (the larger bound is 6.24e-10); the same step cold
