@@ -209,7 +209,7 @@ fuzz: fuzz-build
 # ---- cleaning -----------------------------------------------------------------------------
 clean:
 	rm -rf "$(BUILD_DIR)" "$(ROOT)/_skbuild" "$(ROOT)/out" "$(ROOT)/dist" "$(ROOT)"/*.egg-info \
-	  "$(ROOT)/.pytest_cache"
+	  "$(ROOT)/.pytest_cache" "$(ROOT)/.hypothesis"
 	find "$(ROOT)" -path "$(VENV)" -prune -o -name __pycache__ -type d -print0 | xargs -0 rm -rf
 
 distclean: clean
