@@ -262,13 +262,11 @@ class ActiveSetSolver {
         lambda_[num_active_ - 1] = 0;
         continue;
       }
-      // dependent: the ray r satisfies e_i = sum_k -ray_k e_k, so the row's value is fixed by W
-      S implied = 0, size = std::fabs(hi[i]);
-      for (int k = 0; k < num_active_; ++k) {
-        implied -= ray_[k] * hi[row_[k]];
-        size += std::fabs(ray_[k] * hi[row_[k]]);
-      }
-      if (std::fabs(implied - hi[i]) > SolverTolerances<S>::feasibility * size) return false;
+      // dependent: the row's value is fixed by W. Infeasible only if the combination proves it
+      // (farkas, both signs); else redundant within the rounding of the ray -- a ray off by
+      // 1e-16 on a row bounded by 1 had "implied" 1e-16 for rows bounded by 0, and consistent
+      // rows were infeasible -- and the certificate checks the row like any other.
+      if (farkas(rows, lo, hi, i, 0)) return false;
     }
     return true;
   }
@@ -287,17 +285,28 @@ class ActiveSetSolver {
   // exact zero (a true certificate) or for rows that meet far out: rows 2e-11 rad apart held
   // together at |x| = 6e9 with a margin of 8e-6, and their r of 7e-14 had been read as zero.
   // So the proof is accepted only out to kFarkasReach times the problem's own size in w, the
-  // metric of the cost (|v|, the unconstrained minimiser, plus the largest finite bound over its
-  // row norm): kInfeasible means no point within that reach holds the rows, and one beyond it
+  // metric of the cost (|v|, the unconstrained minimiser, plus the largest finite bound or limit
+  // over its row norm: a velocity limit of 10 pinned at v0 = 10 leaves shifted bounds of one ulp,
+  // no size): kInfeasible means no point within that reach holds the rows, and one beyond it
   // would cost 1e12 times the problem's scale. A problem feasible only farther out is not proven
   // infeasible (the caller ends in kNumericalFailure instead).
+  // A combination with weight on a soft row proves nothing: the shared slack relaxes every soft
+  // row at once, so r has a slack entry of the sign that lets w's slack entry satisfy r . w <=
+  // beta. It may be lost in r's rounding (softness 1e-6 against a control weight of 1e-12), and
+  // an all-soft problem, always feasible, was "infeasible".
+  // side 0: an equality row found dependent on W (add_equalities); either sign of beta proves.
   bool farkas(const Rows& rows, const S* lo, const S* hi, int row, int side) {
+    if (rows.sides_differ(row)) return false;
+    for (int k = 0; k < num_active_; ++k)
+      if (side_[k] != 0 && ray_[k] > 0 && rows.sides_differ(row_[k])) return false;
     const int s = side == 0 ? 1 : side;
     S beta = bound_of(s, lo[row], hi[row]), size = std::fabs(beta);
     S length = 1 / rows.inv_norm(row);
-    S reach = 0;
-    for (int i = 0; i < rows.rows(); ++i)
-      reach = std::fmax(reach, scale_of(lo[i], hi[i]) * rows.inv_norm(i));
+    S reach = 0;  // each row's size: its bounds, or its limit where the bounds are shifted by it
+    for (int i = 0; i < rows.rows(); ++i) {
+      const S own = scale_ ? std::fmax(scale_of(lo[i], hi[i]), scale_[i] * scale_factor_) : scale_of(lo[i], hi[i]);
+      reach = std::fmax(reach, own * rows.inv_norm(i));
+    }
     reach += v_norm_;
     for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
     rows.axpy(row, s, 1, u_);
@@ -311,7 +320,8 @@ class ActiveSetSolver {
     S r = 0, r1 = 0;
     for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j])), r1 += std::fabs(u_[j]);
     const S noise = 64 * eps() * S(rows.vars()) * length;
-    return r <= noise && beta < -SolverTolerances<S>::feasibility * size - (r1 + noise) * kFarkasReach * reach;
+    const S proven = SolverTolerances<S>::feasibility * size + (r1 + noise) * kFarkasReach * reach;
+    return r <= noise && (side == 0 ? std::fabs(beta) : -beta) > proven;
   }
 
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }

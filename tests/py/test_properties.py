@@ -9,9 +9,10 @@ bad arguments after random histories, and random call sequences.
 Runs are reproducible and bounded: derandomize=True (a fixed seed), no example database, no
 deadline, a fixed number of examples per test (the numbers at @examples).
 
-Where a property found a defect of the library, the case is kept out of the property (an assume
-naming the finding) and reproduced by a strict xfail test at the end of the file (FINDING 1-4),
-which fails as soon as the library is fixed, so that the exclusion is then removed.
+Where a property found a defect of the library, the case is reproduced by a test at the end of
+the file (FINDING 1-4). Findings 1, 2 and 4 (false INFEASIBLE claims) are fixed (active_set.hpp,
+farkas) and are regression tests now; finding 3, still open and rare (the examples here do not
+meet it), is a strict xfail, which fails as soon as the library is fixed.
 
 Only sizes that the default build and the reduced grid of a quick local build both have are used,
 so that MPC3_LIBRARY may point at either.
@@ -69,7 +70,6 @@ def _huge(t):
 
 
 MAGNITUDE = _magnitudes(-12, 13)  # 1e-12 ... 1e13
-MODERATE = _magnitudes(-3, 4)  # 1e-3 ... 1e4
 MAGNITUDE_OR_HUGE = st.floats(-12.0, 17.0).map(_huge)  # and 1e50 ... 1e301, one time in seven
 HORIZON = _magnitudes(-3, 3)  # 1e-3 ... 1e3 s
 _SIGN = st.sampled_from([1.0, -1.0, 1.0, -1.0, 0.0])  # 0 one time in five
@@ -335,31 +335,24 @@ def feasible_problems(draw):
     return n, q, options, (x, v, xt, vt)
 
 
-def on_a_velocity_bound_in_tau_units(options, velocity):
-    """v0 exactly on a velocity bound of some axis, in tau units (FINDING 1)."""
-    return options["units"] == "tau" and bool(
-        np.any(options["v_min"] == velocity) or np.any(options["v_max"] == velocity))
-
-
 @examples(200)
 @given(feasible_problems())
 def test_a_feasible_hard_problem_is_never_reported_infeasible(case):
     """INFEASIBLE claims that the hard limits cannot all hold (mpc3.h: a dual ray was found).
     Where alpha = 0 holds them all, a step may be OPTIMAL or another failure, never INFEASIBLE."""
     n, q, options, state = case
-    assume(not on_a_velocity_bound_in_tau_units(options, state[1]))  # FINDING 1
     r = Controller(n, q, **options).step(*state)
     assert r.status is not Status.INFEASIBLE
 
 
 @st.composite
 def soft_problems(draw):
-    """(n, q, options) with every limit soft; weights, slack weight and softness of moderate size
-    (1e-3 ... 1e4): FINDING 2 is an INFEASIBLE for tiny softness against the control weight."""
+    """(n, q, options) with every limit soft; weights, slack weight and softness of any size
+    (FINDING 2, fixed: tiny softness against a tiny control weight was INFEASIBLE)."""
     n, q = draw(st.sampled_from(SIZES))
-    options = draw(options_for(q, weights=MODERATE))
-    options["u_softness"] = draw(MODERATE)
-    options["v_softness"] = draw(MODERATE)
+    options = draw(options_for(q))
+    options["u_softness"] = draw(MAGNITUDE)
+    options["v_softness"] = draw(MAGNITUDE)
     return n, q, options
 
 
@@ -782,13 +775,6 @@ def feasible_qps(draw):
     return H, f, A, lo, hi, x0
 
 
-def dependent_zero_equalities(A, lo, hi):
-    """Equality rows (lo = hi) that are linearly dependent, one of them with the bound 0
-    (FINDING 4)."""
-    equal = lo == hi
-    return bool(np.any(lo[equal] == 0)) and np.linalg.matrix_rank(A[equal]) < int(equal.sum())
-
-
 @examples(200)
 @given(feasible_qps())
 def test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed(qp):
@@ -798,7 +784,6 @@ def test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed(qp):
     rounding, and each multiplier of the sign of its side (> 0 only at the upper bound, < 0 only
     at the lower, mpc3.h) and zero off its bounds."""
     H, f, A, lo, hi, x0 = qp
-    assume(not dependent_zero_equalities(A, lo, hi))  # FINDING 4
     solver = QpSolver(H.shape[0], A.shape[0])
     assert solver.setup(H, A) is Status.OPTIMAL
     r = solver.solve(f, lo, hi)
@@ -864,10 +849,10 @@ def test_a_bad_qp_call_raises_naming_the_argument_and_keeps_the_problem(qp, data
     assert bits(a.x) == bits(b.x) and bits(a.lam) == bits(b.lam)
 
 
-# ---- findings: defects the properties found, kept out of them above ---------------------------
-@pytest.mark.xfail(strict=True, reason="FINDING 1: a false INFEASIBLE in tau units")
+# ---- findings: defects the properties found (1, 2, 4 fixed; 3 open, kept out above) -----------
 def test_finding_1_v0_on_a_velocity_bound_in_tau_units_is_not_infeasible():
-    """Found by test_a_feasible_hard_problem_is_never_reported_infeasible. The controller may
+    """Fixed by the Farkas test's reach (a residual limits how far out a dual ray proves
+    infeasibility). Found by test_a_feasible_hard_problem_is_never_reported_infeasible. The controller may
     only brake (u_max = 0) and the velocity is at its lower limit (v0 = v_min = 0.3): u = 0
     throughout holds every limit exactly, and with units="physical" the step is OPTIMAL. With
     units="tau" it is INFEASIBLE. In tau units the velocity rows' bounds are h v_min and h v0
@@ -879,11 +864,16 @@ def test_finding_1_v0_on_a_velocity_bound_in_tau_units_is_not_infeasible():
     assert Controller(3, 1, units="physical", **options).step([1.0], [0.3], [0.0]).ok
     assert Controller(3, 1, units="tau", **options).step([1.0], [0.3], [0.0]).status \
         is not Status.INFEASIBLE
+    # the velocity pinned at its limit of 10 and the control at 0: shifted bounds of an ulp,
+    # whose size is the limit's, not the ulp's (farkas' reach)
+    pinned = dict(horizon=10.0, position_weight=0.0, velocity_weight=0.0, u_min=0.0, u_max=0.0,
+                  v_min=10.0, v_max=10.0, units="tau")
+    assert Controller(3, 1, **pinned).step([1.0], [10.0], [1.0]).status is not Status.INFEASIBLE
 
 
-@pytest.mark.xfail(strict=True, reason="FINDING 2: all limits soft, reported INFEASIBLE")
 def test_finding_2_soft_limits_with_a_small_softness_are_not_infeasible():
-    """Found by test_all_soft_limits_are_never_infeasible (with weights and softness over
+    """Fixed: a Farkas combination with weight on a soft row proves nothing (the shared slack
+    relaxes them all). Found by test_all_soft_limits_are_never_infeasible (with weights and softness over
     1e-12 ... 1e12; it now draws them from 1e-3 ... 1e4). A single soft limit, v in [0, 0] with
     softness 1e-6, a control weight of 1e-12: any plan is feasible with slack |v0| / 1e-6, yet
     the step is INFEASIBLE (physical and tau units alike; with softness 1e-3 NUMERICAL_FAILURE,
@@ -920,9 +910,8 @@ def test_finding_3_a_warm_started_plan_keeps_the_documented_1e_9():
     assert np.max(control) - options["u_max"] <= 1e-9 * abs(options["u_min"])
 
 
-@pytest.mark.xfail(strict=True, reason="FINDING 4: consistent equality rows reported INFEASIBLE")
 def test_finding_4_redundant_equality_rows_with_a_zero_bound_are_not_infeasible():
-    """Found by test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed (with 10
+    """Fixed: a dependent equality is infeasible only if the Farkas test proves it. Found by test_a_feasible_dense_qp_is_solved_within_its_bounds_and_kkt_or_failed (with 10
     times its examples). Four equality rows on three variables, the third the difference of the
     second and the fourth, all consistent: x = (1, 1, 1) holds each exactly, and x is the
     minimiser. QpSolver reports INFEASIBLE (0 iterations), in 18 of the 24 orders of the rows,
