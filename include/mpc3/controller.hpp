@@ -114,7 +114,7 @@ class Controller {
     Result r;
     Eigen::Matrix<Scalar, 3, Q> z;
     Eigen::Matrix<Scalar, kCoeffs, Q> alpha;
-    Scalar slack;
+    Scalar slack = 0;  // written on kOptimal only, but passed to finish() by value on failure too
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
                                options_.warm_start, z, alpha, slack);
     if (r.status == Status::kInvalidData) return r;
