@@ -366,6 +366,7 @@ class SmallLP {
       if (!(gd[j] > 0) || sl[j] / gd[j] > theta) continue;
       if (r < 0 || (!bland && gd[j] / norm_[j] > gd[r] / norm_[r])) r = j;
     }
+    if (r < 0) return -1;  // not reached (the row that set theta qualifies), but never index -1
     t = sl[r] / gd[r];
     return r;
   }
