@@ -88,6 +88,12 @@ Eigen::Matrix<double, Q, 1> axes(const double* p) {
 
 // What the C functions need from a controller or a baseline of any size.
 struct MpcBase {
+  // Held and deleted through MpcBase*, never copied: copies would slice.
+  MpcBase() = default;
+  MpcBase(const MpcBase&) = delete;
+  MpcBase& operator=(const MpcBase&) = delete;
+  MpcBase(MpcBase&&) = delete;
+  MpcBase& operator=(MpcBase&&) = delete;
   virtual ~MpcBase() = default;
   virtual int q() const = 0;
   virtual int variables() const = 0;
