@@ -121,6 +121,16 @@ if(MPC3_BUILD_C_API)
                                           VISIBILITY_INLINES_HIDDEN ON)
 endif()
 
+# ---- static analysis (tools/lint.sh, make lint) ------------------------------------------------
+# One translation unit with every public header and the float class templates, for clang-tidy's
+# compile_commands.json only: never built by default.
+option(MPC3_LINT_HEADERS "Add the header translation unit of tools/lint.sh (not built)" OFF)
+if(MPC3_LINT_HEADERS)
+  add_library(mpc3_lint_headers OBJECT EXCLUDE_FROM_ALL tools/lint/all_headers.cpp)
+  target_link_libraries(mpc3_lint_headers PRIVATE mpc3)
+  target_compile_options(mpc3_lint_headers PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS})
+endif()
+
 # ---- tests, fuzzers and benchmarks ---------------------------------------------------------------
 if(MPC3_BUILD_TESTS)
   enable_testing()

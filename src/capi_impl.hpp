@@ -208,6 +208,7 @@ struct ControllerImpl final : MpcBase {
         scene.chaser_attitude = p.rotation;
       }
       for (int i = 0; i < num_obstacles; ++i)
+        // NOLINTNEXTLINE(bugprone-implicit-widening-of-multiplication-result): i < 4 obstacles
         if (!pose_from_quaternion(poses + 7 * i, obstacle_poses[i])) return MPC3_INVALID_DATA;
       scene.chaser = &chaser;
       scene.obstacles = obstacles;

@@ -122,6 +122,7 @@ class Polytope {
     b_.setZero();
     if (n < 4 || n > F) return PolytopeDefect::kFaceCount;
     for (int j = 0; j < n; ++j) {
+      // NOLINTNEXTLINE(bugprone-implicit-widening-of-multiplication-result): j < F, no overflow
       const Vec3 aj(a[3 * j], a[3 * j + 1], a[3 * j + 2]);
       if (!(aj.allFinite() && std::isfinite(b[j]))) return PolytopeDefect::kNonFinite;
       const Scalar len = aj.norm();
