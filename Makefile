@@ -1,9 +1,12 @@
 # mpc3 — top-level entry points. Each target does all its set-up on a fresh Debian 12 machine
 # (run as root): system packages only when missing, a venv in .venv, `pip install .`.
 #
-#   make test   the Python package, C++ tests (host CTest, the same under ASan+UBSan, then
-#               Cortex-M7 in QEMU), pytest, and a bounded, repeatable fuzzing run (fuzz-smoke: each
-#               libFuzzer target a fixed number of executions from its seeds, about a minute in all)
+#   make test   static analysis (lint), the Python package, C++ tests (host CTest, the same under
+#               ASan+UBSan, then Cortex-M7 in QEMU), pytest, and a bounded, repeatable fuzzing run
+#               (fuzz-smoke: each libFuzzer target a fixed number of executions from its seeds,
+#               about a minute in all)
+#   make lint   clang-tidy and cppcheck on include/ and src/, zero findings (tools/lint.sh; about
+#               2 min on 2 idle cores)
 #   make fuzz   the libFuzzer targets for longer (FUZZ_SECONDS each, default 600, or FUZZ_RUNS
 #               executions each; fuzz/README.md)
 #   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
@@ -30,10 +33,10 @@ BUILD_DIR   ?= $(ROOT)/build
 JOBS        ?= 2
 
 # clang and its runtime libraries (libFuzzer; Debian 12's clang only recommends them) build the
-# fuzzers (fuzz/README.md).
+# fuzzers (fuzz/README.md); clang-tidy and cppcheck are make lint's.
 APT_PACKAGES := cmake g++ ninja-build ccache pkg-config libeigen3-dev libccd-dev \
   gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
-  qemu-system-arm teensy-loader-cli clang libclang-rt-14-dev
+  qemu-system-arm teensy-loader-cli clang libclang-rt-14-dev clang-tidy cppcheck
 PY_PACKAGES  := numpy scipy cffi matplotlib pytest quadprog daqp osqp scikit-build-core ninja \
   tqdm dask distributed
 
@@ -55,9 +58,10 @@ export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
-  cpp-asan-test fuzz fuzz-smoke fuzz-build
+  cpp-asan-test fuzz fuzz-smoke fuzz-build lint
 
-test: install cpp-test cpp-asan-test m7-test py-test fuzz-smoke
+# lint first: it needs no build and fails fastest.
+test: lint install cpp-test cpp-asan-test m7-test py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and
 # a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
@@ -178,6 +182,13 @@ m7-test: system
 
 py-test: install
 	cd "$(ROOT)" && "$(VPY)" -m pytest tests/py -q -rP
+
+# ---- static analysis (docs/robustness.md, "Static analysis") ----------------------------------
+# clang-tidy (.clang-tidy) and cppcheck (tools/cppcheck-suppressions.txt) on include/ and src/
+# through a configure of the C API at a reduced size grid plus a unit with every header
+# (tools/lint.sh); any finding fails. It prints the time it took.
+lint: system
+	JOBS=$(JOBS) "$(ROOT)/tools/lint.sh" "$(BUILD_DIR)/lint"
 
 # ---- fuzzing (fuzz/README.md) ---------------------------------------------------------------
 # libFuzzer needs clang; each target runs from its seed corpus in fuzz/corpus/<target>/ (fuzz/run.sh).
