@@ -99,7 +99,6 @@ def _out(ffi: Any, array: np.ndarray) -> Any:
 
 
 _F64 = np.dtype(np.float64)
-_new_tuple = tuple.__new__  # a NamedTuple from a complete tuple, without its keyword handling
 _STATE_NAMES = ("position", "velocity", "target_position", "target_velocity")
 
 
@@ -111,8 +110,6 @@ class _StepBuffers:
         self.states = np.zeros((4, q))  # position, velocity, target position, target velocity
         base = ffi.from_buffer("double[]", self.states, require_writable=True)
         self.state_ptrs = tuple(base + i * q for i in range(4))
-        self.state_bytes = 8 * q
-        self.memmove = ffi.memmove
         self.control = np.zeros(q)
         self.control_ptr = ffi.from_buffer("double[]", self.control, require_writable=True)
         self.plan = np.zeros(plan_shape)
@@ -390,19 +387,16 @@ class _Mpc(_Handle):
         return p, v, tp, tv
 
     def _load_states(self, values: Tuple[Any, Any, Any, Any]) -> None:
-        """Copy the state and target into the input buffer. A contiguous native float64 array of
-        shape (q,) is copied byte for byte, and its values are left to the library's finiteness
-        check (_step names the argument if C rejects it); anything else goes through the full
-        checks first. (The fast test is an identity: an equal but distinct dtype, e.g. from a
-        structured view, takes the full path.)"""
-        io = self._io
-        rows, shape = io.states, io.states.shape[1:]
+        """Copy the state and target into the input buffer. A float64 array of shape (q,) is
+        copied as it is, and its values are left to the library's finiteness check (_step names
+        the argument if C rejects it); anything else goes through the full checks first."""
+        rows = self._io.states
+        shape = rows.shape[1:]
         for i, value in enumerate(values):
             if value is None:  # target_velocity
                 rows[i] = 0.0
-            elif (type(value) is np.ndarray and value.dtype is _F64 and value.shape == shape
-                  and value.flags.c_contiguous):
-                io.memmove(io.state_ptrs[i], value, io.state_bytes)
+            elif type(value) is np.ndarray and value.dtype == _F64 and value.shape == shape:
+                rows[i] = value
             else:
                 rows[i] = state_vector(value, _STATE_NAMES[i], self._q)
 
@@ -511,8 +505,6 @@ class Controller(_Mpc):
         vehicle's plan)."""
         if obstacle_poses is None and chaser_attitude is None and obstacle_paths is None:
             result = self._step(position, velocity, target_position, target_velocity)
-            if result[0] is Status.OPTIMAL:  # the common case, built as the tuple it is
-                return _new_tuple(StepResult, (*result, 0, 0, "plan", 0))
             return StepResult(*result, 0, 0, *self._source(result[0]))
         ko = self._keepout_io
         if ko is None or ko.count != self._keepout_obstacles:  # keep-out set disabled, or never
