@@ -212,6 +212,19 @@ class ActiveSetSolver {
     const S a = std::isfinite(lo) ? std::fabs(lo) : S(0), b = std::isfinite(hi) ? std::fabs(hi) : S(0);
     return a > b ? a : b;
   }
+  // A row that neither the search nor the certificate checks: both sides in W, or a hard row
+  // with one side in W (the other is exactly dependent on it).
+  static bool in_working_set(const Rows& rows, int i, std::uint8_t in) {
+    return in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i));
+  }
+  // Row i's sides outside W (flags in) violated beyond tol, by value up / dn: the one violated
+  // most in distance (value times inv, the inverse row norm), if more than worst, becomes
+  // (worst, row, side).
+  static void track_violation(std::uint8_t in, int i, S up, S dn, S tol, S inv, S& worst, int& row,
+                              int& side) {
+    if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
+    if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
+  }
   // Rounding of one row product relative to sum_j |e_ij u_j| (a dot product of vars() terms).
   S rounding(const Rows& rows) const { return S(2) * S(rows.vars() + 2) * eps(); }
   // The tolerance of row i at the magnitude mag of its product: feasibility relative to the
@@ -473,19 +486,13 @@ class ActiveSetSolver {
     rows.magnitudes(w_, mag_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
-      if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
+      if (in_working_set(rows, i, in)) continue;
       const S c = products_[i], d = rows.shared(i, w_), inv = rows.inv_norm(i);
-      const S own = tolerance(rows, i, lo, hi), tol = own + extra / inv;
+      const S own = tolerance(rows, i, lo, hi);
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
-      const S up_distance = up * inv, dn_distance = dn * inv;
-      if (!(in & kUpper) && up > tol && up_distance > worst) worst = up_distance, row = i, side = 1;
-      if (!(in & kLower) && dn > tol && dn_distance > worst) worst = dn_distance, row = i, side = -1;
+      track_violation(in, i, up, dn, own + extra / inv, inv, worst, row, side);
       if (side != 0) continue;  // a row enters: the certificate's verdict is not needed
-      const S cert_tol = own + rounding(rows) * mag_[i];
-      if (!(in & kUpper) && up > cert_tol && up_distance > cert_worst)
-        cert_worst = up_distance, cert_row_ = i, cert_side_ = 1;
-      if (!(in & kLower) && dn > cert_tol && dn_distance > cert_worst)
-        cert_worst = dn_distance, cert_row_ = i, cert_side_ = -1;
+      track_violation(in, i, up, dn, own + rounding(rows) * mag_[i], inv, cert_worst, cert_row_, cert_side_);
     }
   }
 
@@ -516,9 +523,9 @@ class ActiveSetSolver {
     const int n = rows.vars(), m = num_active_;
     // First w as the search left it (products_current: products_, mag_ and cert_row_ are the
     // search's at this w): for ordinary data W holds there to the rows' own tolerances, and
-    // nothing is refined or recomputed. Otherwise each refinement pass shrinks the error of w by about
-    // eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data, up to a
-    // few dozen when |v| exceeds the bounds by 1e300. Stop when W holds or a pass no longer
+    // nothing is refined or recomputed. Otherwise each refinement pass shrinks the error of w by
+    // about eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data, up
+    // to a few dozen when |v| exceeds the bounds by 1e300. Stop when W holds or a pass no longer
     // halves any row's residual.
     S last[kMaxActive];  // each row's residual after the previous pass
     bool refined = false;
@@ -530,8 +537,9 @@ class ActiveSetSolver {
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
-        at_bounds = at_bounds && r <= tolerance(rows, i, lo, hi, mag_[i]);
-        if (!(r <= tolerance(rows, i, lo, hi, 0))) {
+        const S own = tolerance(rows, i, lo, hi);
+        at_bounds = at_bounds && r <= own + rounding(rows) * mag_[i];
+        if (!(r <= own)) {
           exact = false;
           progress = progress || pass <= 1 || r < last[k] / 2;
         }
@@ -567,12 +575,10 @@ class ActiveSetSolver {
     rows.products(w_, products_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
-      if (in == (kUpper | kLower) || (in != 0 && !rows.sides_differ(i))) continue;
-      const S tol = tolerance(rows, i, lo, hi, mag_[i]);
+      if (in_working_set(rows, i, in)) continue;
       const S c = products_[i], d = rows.shared(i, w_);
-      const S up = c + d - hi[i], dn = d - c + lo[i], inv = rows.inv_norm(i);
-      if (!(in & kUpper) && up > tol && up * inv > worst) worst = up * inv, row = i, side = 1;
-      if (!(in & kLower) && dn > tol && dn * inv > worst) worst = dn * inv, row = i, side = -1;
+      const S up = c + d - hi[i], dn = d - c + lo[i];
+      track_violation(in, i, up, dn, tolerance(rows, i, lo, hi, mag_[i]), rows.inv_norm(i), worst, row, side);
     }
     return side == 0 ? Verdict::kCertified : Verdict::kViolated;
   }
