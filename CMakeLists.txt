@@ -18,8 +18,8 @@ option(MPC3_BUILD_FUZZERS "Build the libFuzzer targets (clang; fuzz/)" OFF)
 # get a library. make test's C++ build turns it on, so our own compiler stays warning-free.
 option(MPC3_WERROR "Warnings are errors (MPC3_WARNINGS) in the C API, the tests and the fuzzers" OFF)
 
-# The sizes compiled into the C API: every order with every axis count. Each size is its own
-# translation unit (README, "Sizes"); MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g.
+# The sizes compiled into the C API: every order with every axis count, one translation unit per
+# order (README, "Sizes"); MPC3_EXTRA_CONTROLLER_SIZES adds "n:q" pairs, e.g.
 # "9:4;16:3". The default grid holds what the tests, the demo and the application use.
 set(MPC3_CONTROLLER_ORDERS 3 4 5 6 7 8 10 12 CACHE STRING "Chebyshev orders n of the C API")
 set(MPC3_CONTROLLER_AXES 1 2 3 6 CACHE STRING "Axis counts q of the C API")
@@ -74,7 +74,19 @@ endif()
 # ---- end of the cross build ------------------------------------------------------------------
 
 # ---- the C API shared library ----------------------------------------------------------------
+# mpc3_size_unit(<target> <list>): an object library compiling src/size_instances.cpp for the
+# sizes in <list> (lines "MPC3_CONTROLLER_SIZE(n, q)" / "MPC3_DISCRETE_SIZE(p, q)"), written as
+# unit_sizes.inc into the unit's own include directory. Used here and by fuzz/.
+function(mpc3_size_unit target sizes)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/generated/${target})
+  file(CONFIGURE OUTPUT ${dir}/unit_sizes.inc CONTENT "${sizes}")
+  add_library(${target} OBJECT ${PROJECT_SOURCE_DIR}/src/size_instances.cpp)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src ${dir})
+  target_link_libraries(${target} PRIVATE mpc3)
+endfunction()
+
 if(MPC3_BUILD_C_API)
+  # One unit per order n (per sample count p of the baseline) with all its axis counts.
   set(sizes_inc "")
   set(instance_objects "")
   set(controller_sizes "")
@@ -85,29 +97,33 @@ if(MPC3_BUILD_C_API)
   endforeach()
   list(APPEND controller_sizes ${MPC3_EXTRA_CONTROLLER_SIZES})
   list(REMOVE_DUPLICATES controller_sizes)
+  set(orders "")
   foreach(size IN LISTS controller_sizes)
     string(REPLACE ":" ";" nq "${size}")
     list(GET nq 0 n)
     list(GET nq 1 q)
-    add_library(mpc3_controller_${n}_${q} OBJECT src/controller_instance.cpp)
-    target_compile_definitions(mpc3_controller_${n}_${q} PRIVATE MPC3_N=${n} MPC3_Q=${q})
-    list(APPEND instance_objects mpc3_controller_${n}_${q})
-    string(APPEND sizes_inc "MPC3_CONTROLLER_SIZE(${n}, ${q})\n")
+    list(APPEND orders ${n})
+    string(APPEND unit_${n} "MPC3_CONTROLLER_SIZE(${n}, ${q})\n")
+  endforeach()
+  list(REMOVE_DUPLICATES orders)
+  foreach(n IN LISTS orders)
+    mpc3_size_unit(mpc3_controller_${n} "${unit_${n}}")
+    list(APPEND instance_objects mpc3_controller_${n})
+    string(APPEND sizes_inc "${unit_${n}}")
   endforeach()
   foreach(p IN LISTS MPC3_DISCRETE_SAMPLES)
+    set(unit "")
     foreach(q IN LISTS MPC3_DISCRETE_AXES)
-      add_library(mpc3_discrete_${p}_${q} OBJECT src/discrete_instance.cpp)
-      target_compile_definitions(mpc3_discrete_${p}_${q} PRIVATE MPC3_P=${p} MPC3_Q=${q})
-      list(APPEND instance_objects mpc3_discrete_${p}_${q})
-      string(APPEND sizes_inc "MPC3_DISCRETE_SIZE(${p}, ${q})\n")
+      string(APPEND unit "MPC3_DISCRETE_SIZE(${p}, ${q})\n")
     endforeach()
+    mpc3_size_unit(mpc3_discrete_${p} "${unit}")
+    list(APPEND instance_objects mpc3_discrete_${p})
+    string(APPEND sizes_inc "${unit}")
   endforeach()
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/mpc3_sizes.inc CONTENT "${sizes_inc}")
 
   add_library(mpc3_c SHARED src/mpc3_c.cpp src/scale_factor_c.cpp)
   foreach(obj IN LISTS instance_objects)
-    target_link_libraries(${obj} PRIVATE mpc3)
-    target_include_directories(${obj} PRIVATE src)
     target_compile_options(${obj} PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS})
     set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON
                                             CXX_VISIBILITY_PRESET hidden)

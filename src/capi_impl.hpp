@@ -1,5 +1,5 @@
 // Internal to the C API: type-erased controllers behind the opaque handles, one explicit
-// instantiation per compiled size (controller_instance.cpp, discrete_instance.cpp), and the
+// instantiation per compiled size (size_instances.cpp, one unit per order), and the
 // conversion of mpc3_options. Nothing here crosses the C boundary.
 #pragma once
 
@@ -311,7 +311,7 @@ struct DiscreteImpl final : MpcBase {
   }
 };
 
-// One explicit instantiation each, in its own translation unit (compile time, DESIGN.md 7).
+// One explicit specialisation per compiled size, in size_instances.cpp (compile time, DESIGN.md 7).
 template <int N, int Q>
 MpcBase* create_controller();
 template <int P, int Q>

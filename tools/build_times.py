@@ -36,8 +36,8 @@ def last_build(log: Path) -> dict:
 
 
 def kind(output: str) -> str:
-    for pattern, name in ((r"mpc3_controller_\d+_\d+", "controller sizes"),
-                          (r"mpc3_discrete_\d+_\d+", "discrete sizes"),
+    for pattern, name in ((r"mpc3_controller_\d+\.dir", "controller orders"),
+                          (r"mpc3_discrete_\d+\.dir", "discrete samples"),
                           (r"tests/m7|m7_test", "M7 tests"),
                           (r"tests/cpp|test_", "host tests"),
                           (r"mpc3_c\.dir", "C API glue"),

@@ -8,10 +8,9 @@
 # Both read compile_commands.json from a CMake configure (no build) of the C API with clang's
 # flags, plus tools/lint/all_headers.cpp: every public header and the float class templates of
 # the firmware, which the C API (double) does not instantiate. The C API's size grid is cut to a
-# few sizes (MPC3_CONTROLLER_ORDERS and the like): each size is the same code again, and clang-tidy
-# takes about half a minute of CPU per size, so the full grid (44 translation units) would take
-# over ten minutes. The sizes kept cover both kinds of controller (q < 3: no keep-out rows;
-# q = 3: keep-out rows) and the discrete baseline.
+# few sizes (MPC3_CONTROLLER_ORDERS and the like): each size is the same code again, and the full
+# grid (44 sizes) would take clang-tidy over ten minutes. The sizes kept cover both kinds of
+# controller (q < 3: no keep-out rows; q = 3: keep-out rows) and the discrete baseline.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -33,7 +32,7 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DMPC3_DISCRETE_SAMPLES=5 -DMPC3_DISCRETE_AXES=3 >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; exit 1; }
 
-# One directory per compile command: controller_instance.cpp is compiled once per size, and
+# One directory per compile command: size_instances.cpp is compiled once per unit of sizes, and
 # clang-tidy given a file runs all of that file's commands in one process; split, they run in
 # parallel. Slowest first (the C API's dispatch and the header unit), so that the jobs end
 # together.
@@ -56,7 +55,7 @@ tidy_one() {
   f=$(cat "$d/file")
   t0=$SECONDS
   clang-tidy --quiet -p "$d" "$f" >"$d/log" 2>&1 || { result=FAIL; touch "$d/failed"; }
-  sizes=$(grep -o -- '-DMPC3_[NPQ]=[0-9]*' "$d/compile_commands.json" | tr '\n' ' ' || true)
+  sizes=$(grep -o -- 'generated/mpc3_[a-z]*_[0-9]*' "$d/compile_commands.json" | sed 's,generated/,,' || true)
   printf '   %-4s %4d s  %s %s\n' "$result" $((SECONDS - t0)) "${f#"$root"/}" "$sizes"
   [ "$result" = ok ]
 }
