@@ -15,6 +15,7 @@
 //     dot(i, side, u) = e . u,   axpy(i, side, c, u): u += c e,   inner(i, si, j, sj) = e_i . e_j,
 //     products(u, out): out_i = c_i . u for every row,   shared(i, u) = d_i . u,
 //     magnitudes(u, out): out_i >= sum_j |e_ij u_j| (either side; the rounding scale of a row),
+//     product_accurate(i, u) = c_i . u compensated (CompensatedDot: a certificate's close call),
 //     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0.
 // A provider may give the two sides different rows (d_i != 0: a soft row relaxes both bounds
 // with the same slack), so both sides of one row can be in W at once.
@@ -41,6 +42,21 @@
 #include "status.hpp"
 
 namespace mpc3 {
+
+// A dot product accumulated as if in twice the working precision (Ogita, Rump and Oishi's Dot2:
+// each product split exactly by an fma, each sum by TwoSum): its error is a few eps of the value
+// plus eps^2 of sum_j |a_j b_j|, however much the terms cancel.
+template <typename S>
+struct CompensatedDot {
+  S sum = 0, err = 0;
+  void add(S a, S b) {
+    const S p = a * b, ep = std::fma(a, b, -p);
+    const S s = sum + p, z = s - sum;
+    err += ep + ((sum - (s - z)) + (p - z));
+    sum = s;
+  }
+  S value() const { return sum + err; }
+};
 
 template <typename S>
 struct SolverTolerances;
@@ -474,16 +490,16 @@ class ActiveSetSolver {
   // plus extra (scaled by the row norm). Ties: lowest index. A hard row whose other side is in W
   // is skipped: that side is exactly dependent (-e), and lo <= hi, so it can only look violated
   // through rounding -- adding it made W singular and let the multipliers diverge.
-  // The same pass makes the certificate's check of these rows at this w (their own tolerances
-  // with the rounding of each product, mag_), kept in cert_row_, cert_side_: when the search
-  // finds nothing and certify() need not refine w, that is its verdict, and the rows are not
-  // passed over a second time (a third of a warm step's work).
+  // The same pass makes the certificate's check of these rows at this w, kept in cert_row_,
+  // cert_side_: when the search finds nothing and certify() need not refine w, that is its
+  // verdict, and the rows are not passed over a second time (a third of a warm step's work). It
+  // checks them against their own tolerances; only if one is beyond its own does the full check
+  // (check_rows, with the rounding of each product) run.
   void most_violated(const Rows& rows, const S* lo, const S* hi, S extra, int& row, int& side) {
     S worst = 0, cert_worst = 0;
     side = 0;
     cert_side_ = 0;
     rows.products(w_, products_);
-    rows.magnitudes(w_, mag_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
@@ -492,8 +508,10 @@ class ActiveSetSolver {
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
       track_violation(in, i, up, dn, own + extra / inv, inv, worst, row, side);
       if (side != 0) continue;  // a row enters: the certificate's verdict is not needed
-      track_violation(in, i, up, dn, own + rounding(rows) * mag_[i], inv, cert_worst, cert_row_, cert_side_);
+      track_violation(in, i, up, dn, own, inv, cert_worst, cert_row_, cert_side_);
     }
+    // A row beyond its own tolerance (rare): the certificate's full check of every row decides.
+    if (side == 0 && cert_side_ != 0) check_rows(rows, lo, hi, cert_row_, cert_side_);
   }
 
   // One step of refinement of w on the active rows: E_W dw = b_W - E_W w (the minimum-norm
@@ -521,7 +539,7 @@ class ActiveSetSolver {
   Verdict certify(const Rows& rows, const S* lo, const S* hi, bool products_current, int& row,
                   int& side) {
     const int n = rows.vars(), m = num_active_;
-    // First w as the search left it (products_current: products_, mag_ and cert_row_ are the
+    // First w as the search left it (products_current: products_ and cert_row_ are the
     // search's at this w): for ordinary data W holds there to the rows' own tolerances, and
     // nothing is refined or recomputed. Otherwise each refinement pass shrinks the error of w by
     // about eps cond(E_W E_W'), from eps |v| to the rounding of w: one pass for ordinary data, up
@@ -532,14 +550,14 @@ class ActiveSetSolver {
     for (int pass = 0;; ++pass) {
       for (int j = 0; j < n; ++j)
         if (!std::isfinite(w_[j])) return Verdict::kResidual;
-      if (refined || !products_current) rows.magnitudes(w_, mag_);
       bool at_bounds = true, exact = true, progress = false;
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
         const S own = tolerance(rows, i, lo, hi);
-        at_bounds = at_bounds && r <= own + rounding(rows) * mag_[i];
         if (!(r <= own)) {
+          if (exact) rows.magnitudes(w_, mag_);  // the first residual beyond own in this pass
+          at_bounds = at_bounds && r <= own + rounding(rows) * mag_[i];
           exact = false;
           progress = progress || pass <= 1 || r < last[k] / 2;
         }
@@ -570,17 +588,34 @@ class ActiveSetSolver {
       row = cert_row_, side = cert_side_;
       return side == 0 ? Verdict::kCertified : Verdict::kViolated;
     }
+    rows.products(w_, products_);
+    check_rows(rows, lo, hi, row, side);
+    return side == 0 ? Verdict::kCertified : Verdict::kViolated;
+  }
+
+  // The certificate's check of the rows outside W at w (products_ at w): the one violated
+  // most in (row, side), side 0 if none. A side is violated beyond the row's own tolerance plus
+  // the rounding of its product; where only that rounding separates it from the own tolerance,
+  // the product is formed again, compensated, and that value decides: the rounding bound mag is
+  // loose (for BlockRows sqrt(NB) times the axis's largest |w_j|), and a warm step on data of
+  // 1e200 had passed a row 1.26e-9 of its limit out (property finding 3).
+  void check_rows(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
     S worst = 0;
     side = 0;
-    rows.products(w_, products_);
+    rows.magnitudes(w_, mag_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
-      const S c = products_[i], d = rows.shared(i, w_);
-      const S up = c + d - hi[i], dn = d - c + lo[i];
-      track_violation(in, i, up, dn, tolerance(rows, i, lo, hi, mag_[i]), rows.inv_norm(i), worst, row, side);
+      const S c = products_[i], d = rows.shared(i, w_), own = tolerance(rows, i, lo, hi);
+      S up = c + d - hi[i], dn = d - c + lo[i];
+      S tol = own + rounding(rows) * mag_[i];
+      if ((up > own || dn > own) && !(up > tol || dn > tol)) {
+        const S exact = rows.product_accurate(i, w_);
+        up = exact + d - hi[i], dn = d - exact + lo[i];
+        tol = own + S(4) * eps() * (std::fabs(exact) + std::fabs(d));
+      }
+      track_violation(in, i, up, dn, tol, rows.inv_norm(i), worst, row, side);
     }
-    return side == 0 ? Verdict::kCertified : Verdict::kViolated;
   }
 
   int max_iterations_ = 1000;
@@ -603,7 +638,7 @@ class ActiveSetSolver {
   S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];
-  S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate)
+  S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate, when needed)
   int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
 };

@@ -84,6 +84,18 @@ class BlockRows {
     }
   }
 
+  S product_accurate(int i, const S* u) const {
+    CompensatedDot<S> s;
+    if constexpr (K > 0) {
+      if (i >= kBlockRows) {
+        for (int j = 0; j < kCoupledVars; ++j) s.add(coupled_[i - kBlockRows](j), u[j]);
+        return s.value();
+      }
+    }
+    const int a = i / RB, r = i % RB;
+    for (int j = 0; j < NB; ++j) s.add(g_[a](r, j), u[a * NB + j]);
+    return s.value();
+  }
   S dot(int i, int side, const S* u) const {
     if constexpr (K > 0) {
       if (i >= kBlockRows) {

@@ -63,6 +63,12 @@ class DenseRows {
     }
   }
 
+  S product_accurate(int i, const S* u) const {
+    CompensatedDot<S> s;
+    const S* r = row(i);
+    for (int j = 0; j < vars_; ++j) s.add(r[j], u[j]);
+    return s.value();
+  }
   bool sides_differ(int) const { return false; }
   S dot(int i, int side, const S* u) const {
     const S* r = row(i);

@@ -3,6 +3,7 @@
 // the cold reset after a failure, and invalid data.
 #include <mpc3/dense_qp.hpp>
 
+#include <cmath>
 #include <limits>
 
 #include "check.hpp"
@@ -320,6 +321,34 @@ void fuzz_false_infeasible_with_a_far_feasible_point() {
     }
 }
 
+// The certificate's compensated dot (CompensatedDot) against sums whose terms cancel: exact where
+// the plain sum loses everything, and within a few eps of the value on random cancelling data.
+void compensated_dot_survives_cancellation() {
+  mpc3::CompensatedDot<double> d;
+  const double a[4] = {1e16, 1, -1e16, 0x1p-30}, b[4] = {1, 1, 1, 1};
+  double plain = 0;
+  for (int j = 0; j < 4; ++j) d.add(a[j], b[j]), plain += a[j] * b[j];
+  CHECK(plain != 1 + 0x1p-30);  // the plain sum loses the small terms
+  CHECK(d.value() == 1 + 0x1p-30);
+  check::Random rng(7);
+  int plain_wrong = 0;
+  for (int t = 0; t < 200; ++t) {
+    // 3 big_j for each j, then -3 big_j for each j, then r: the value is r (each product's
+    // rounding is undone by its negative), the terms are 2^40 times larger
+    double big[8];
+    for (double& x : big) x = std::ldexp(rng.normal(), 40);
+    const double r = rng.normal();
+    mpc3::CompensatedDot<double> e;
+    double sum = 0;
+    for (const double x : big) e.add(x, 3.0), sum += x * 3.0;
+    for (const double x : big) e.add(-x, 3.0), sum += -x * 3.0;
+    e.add(r, 1.0), sum += r;
+    CHECK(std::fabs(e.value() - r) <= 4 * std::numeric_limits<double>::epsilon() * std::fabs(r));
+    plain_wrong += std::fabs(sum - r) > 1e-6 * std::fabs(r) ? 1 : 0;
+  }
+  CHECK(plain_wrong > 100);  // the data do cancel beyond what a plain sum resolves
+}
+
 }  // namespace
 
 int main() {
@@ -335,5 +364,6 @@ int main() {
   fuzz_false_infeasible_with_large_f();
   fuzz_row_broken_by_the_back_transformation();
   fuzz_false_infeasible_with_a_far_feasible_point();
+  compensated_dot_survives_cancellation();
   return check::summary("test_active_set");
 }

@@ -889,15 +889,16 @@ def test_finding_2_soft_limits_with_a_small_softness_are_not_infeasible():
     assert Controller(3, 1, **both).step([1.0], [1.0], [0.0]).status is not Status.INFEASIBLE
 
 
-@pytest.mark.xfail(strict=True, reason="FINDING 3: a hard limit broken by 1.26e-9 of it")
 def test_finding_3_a_warm_started_plan_keeps_the_documented_1e_9():
-    """Found by the checks of the first property over more random steps (it is rare: 2 of 36,000
-    steps; the examples here do not meet one). docs/robustness.md: "No kOptimal plan breaks a hard limit by more
-    than 1e-9 of it at any magnitude". Here the second, warm-started step (0 iterations: the
-    first step's working set certified as it is) is OPTIMAL with the control at the nodes 1.26e-9
-    of the limit above u_max = -5.98e-10 (the larger bound is 6.24e-10); the same step cold
-    (27 iterations) is within 1.5e-13. The state is huge (-3.3e200), so the data are scaled by
-    2^-667 inside (block_qp.hpp)."""
+    """Fixed: where only the rounding bound of a row's product separates it from the row's own
+    tolerance, the certificate forms the product again, compensated, and that decides. Found by the
+    checks of the first property over more random steps (2 of 36,000). docs/robustness.md: "No
+    kOptimal plan breaks a hard limit by more than 1e-9 of it at any magnitude". Here the second,
+    warm-started step had been certified with 0 iterations (the first step's working set as it
+    was) and the control at a node 1.26e-9 of the limit above u_max = -5.98e-10: the rounding
+    bound of that row (sqrt(N + 1) times the largest |w_j|) had covered it. The state is huge
+    (-3.3e200), so the data are scaled by 2^-667 inside (block_qp.hpp). Now the row enters (2
+    iterations) and the plan is within 1.4e-14 of the limit; cold, within 1.3e-14."""
     options = dict(horizon=84.24893396270787, control_weight=6.006271150755757,
                    position_weight=472261754188.4173, velocity_weight=32001127.37858289,
                    u_min=-6.235751831169622e-10, u_max=-5.976553690749325e-10,
@@ -905,9 +906,10 @@ def test_finding_3_a_warm_started_plan_keeps_the_documented_1e_9():
     ctl = Controller(8, 1, **options)
     assert ctl.step([-3.5990347264597752e-09], [-6.164656364819056e+200], [0.0]).ok
     r = ctl.step([-3.312691006319063e+200], [-859471406783.7498], [-7.930939103873712e-12])
-    assert r.ok and r.iterations == 0
+    assert r.ok
     control = ctl.evaluate(ctl.node_times)[2][:, 0]
     assert np.max(control) - options["u_max"] <= 1e-9 * abs(options["u_min"])
+    assert np.min(control) - options["u_min"] >= -1e-9 * abs(options["u_min"])
 
 
 def test_finding_4_redundant_equality_rows_with_a_zero_bound_are_not_infeasible():
