@@ -4,13 +4,15 @@
 // bounds (warm starts), some of them invalid. Properties:
 //  * kOptimal satisfies the KKT conditions in long double: primal feasibility and complementarity
 //    to 1e-9 of each row's bound plus the rounding of its value, stationarity relative to the size
-//    of its terms, multipliers of the right sign;
+//    of its terms (and to the conditioning of H and of the working set's rows, which bounds the
+//    multipliers' accuracy), multipliers of the right sign;
 //  * kInfeasible is confirmed by an independent Phase-1 LP (no point within 1e-7 of every row);
 //  * an invalid setup or solve returns kInvalidData and changes nothing: a twin solver that never
 //    saw it gives bitwise the same results afterwards;
 //  * at most max_iterations active-set changes (the cap holds).
 #include <mpc3/dense_qp.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <initializer_list>
 
 #include "fuzz_support.hpp"
@@ -132,6 +134,7 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   const L tiny = 64 * (p.n + 2) * std::ldexp((L)std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(big));
   L fmax = 0, hx = 0;
   for (int j = 0; j < p.n; ++j) fmax = std::fmax(fmax, std::fabs((L)p.f[j]));
+  Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic> active(0, p.n);  // unit rows m_i of W
   for (int i = 0; i < p.m; ++i) {
     L ax = 0, mag = 0, mt = 0, m[kV];
     for (int j = 0; j < p.n; ++j) ax += (L)p.A[i * p.n + j] * x[j], mag += std::fabs((L)p.A[i * p.n + j] * x[j]);
@@ -140,6 +143,11 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
       for (int k = 0; k < j; ++k) m[j] -= l[j * p.n + k] * m[k];
       m[j] /= l[j * p.n + j];
       mt += std::fabs(m[j] * w[j]);
+    }
+    if (lam[i] != 0) {
+      active.conservativeResize(active.rows() + 1, Eigen::NoChange);
+      for (int j = 0; j < p.n; ++j) active(active.rows() - 1, j) = m[j];
+      active.row(active.rows() - 1).normalize();
     }
     const L scale = std::fmax(std::isfinite(p.lo[i]) ? std::fabs(p.lo[i]) : 0.0, std::isfinite(p.hi[i]) ? std::fabs(p.hi[i]) : 0.0);
     L arow = 0;
@@ -175,7 +183,17 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   }
   // Normwise the attainable accuracy is eps cond(H) of the largest term (cond(H) ~ spread^2): H
   // of cond 5e9 with f = 1e189 left 1.1e-6 of a column's terms, and a fixed 1e-12 failed that.
-  const L normwise = std::fmax(1e-12L, eps * spread * spread) * hx;
+  // The multipliers solve the Gram system of W's unit rows in w, so they are accurate to eps
+  // times its condition: rows 0.07 and 42,356 through an H of 1.6e14 made that 1e-3, and a
+  // multiplier 4.6e-3 off (of f = 1e89) was all the solver could give (fuzz/README.md).
+  L gram_cond = 1;
+  if (active.rows() > 0) {
+    const Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic> gram = active * active.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic>> es(gram, Eigen::EigenvaluesOnly);
+    const L lo_ev = es.eigenvalues().minCoeff(), hi_ev = es.eigenvalues().maxCoeff();
+    gram_cond = lo_ev > 0 ? hi_ev / lo_ev : 1 / eps;
+  }
+  const L normwise = std::fmax(std::fmax(1e-12L, eps * spread * spread), 64 * eps * gram_cond) * hx;
   for (int j = 0; j < p.n; ++j)
     FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + normwise + under[j], "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
   (void)hx;
