@@ -60,14 +60,8 @@ export MPLBACKEND ?= Agg
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
   cpp-asan-test fuzz fuzz-smoke fuzz-build lint
 
-# The parts of make test run two at a time (TEST_PARTS_AT_ONCE; 1: one after the other), each
-# part's output kept together and shown when it ends: the builds are separate trees, and pytest
-# and the fuzzing runs use one core each, so a build beside them keeps both cores busy. lint
-# first: it needs no build and fails fastest.
-TEST_PARTS := lint install cpp-test py-test cpp-asan-test m7-test fuzz-smoke
-TEST_PARTS_AT_ONCE ?= 2
-test:
-	@$(MAKE) --no-print-directory -j$(TEST_PARTS_AT_ONCE) --output-sync=target $(TEST_PARTS)
+# lint first: it needs no build and fails fastest.
+test: lint install cpp-test cpp-asan-test m7-test py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and
 # a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
