@@ -60,8 +60,10 @@ export MPLBACKEND ?= Agg
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
   cpp-asan-test fuzz fuzz-smoke fuzz-build lint
 
-# lint first: it needs no build and fails fastest.
-test: lint install cpp-test cpp-asan-test m7-test py-test fuzz-smoke
+# lint first: it needs no build and fails fastest. pytest and the fuzzing runs use one core each,
+# so they run side by side at the end (their outputs kept apart, each shown when it ends).
+test: lint install cpp-test cpp-asan-test m7-test
+	@$(MAKE) --no-print-directory -j2 --output-sync=target py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and
 # a 20-run campaign of the paper's scene, the same without keep-out (it collides), the goal behind
@@ -158,20 +160,22 @@ cpp-test: system
 	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF \
 	  -DMPC3_WERROR=ON
 	cmake --build "$(BUILD_DIR)" -j$(JOBS)
-	ctest --test-dir "$(BUILD_DIR)" --output-on-failure
+	ctest --test-dir "$(BUILD_DIR)" -j$(JOBS) --output-on-failure
 
-# The same host C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer (gcc): any finding
+# The same host C++ tests under AddressSanitizer and UndefinedBehaviorSanitizer: any finding
 # aborts its test. -O1 and line tables only (-g1; full -g made 135 MB objects) keep the build and
-# the runs short. The installed-package test is left out: it builds examples/ without them.
+# the runs short. clang, not gcc: its sanitized build took 301 s of CPU here against gcc's 426 s
+# (the tests then run 41 s against 27 s), and a second compiler's -Werror sees the tests too. The
+# installed-package test is left out: it builds examples/ without them.
 SAN_FLAGS := -O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
 cpp-asan-test: system
-	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/asan" -G Ninja -DCMAKE_BUILD_TYPE=None \
+	cmake -S "$(ROOT)" -B "$(BUILD_DIR)/asan" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=clang++ \
 	  -DCMAKE_CXX_FLAGS="$(SAN_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
 	  -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF \
 	  -DMPC3_WERROR=ON
 	cmake --build "$(BUILD_DIR)/asan" -j$(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --test-dir "$(BUILD_DIR)/asan" --output-on-failure -E find_package_consumer
+	  ctest --test-dir "$(BUILD_DIR)/asan" -j$(JOBS) --output-on-failure -E find_package_consumer
 
 # The same C++ tests built for the Cortex-M7 and run in QEMU mps2-an500 (firmware/qemu/README.md).
 m7-test: system

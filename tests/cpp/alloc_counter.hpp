@@ -6,7 +6,16 @@
 #include <cstdlib>
 #include <new>
 
+// gcc defines __SANITIZE_ADDRESS__ under -fsanitize=address; clang 14 answers __has_feature only.
 #if defined(__SANITIZE_ADDRESS__)
+#define MPC3_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MPC3_TEST_ASAN 1
+#endif
+#endif
+
+#if defined(MPC3_TEST_ASAN)
 // Under AddressSanitizer (make cpp-asan-test) malloc belongs to ASan: interposing it breaks ASan's
 // start-up. ASan's allocation hooks see every malloc and operator new instead, so the no-heap
 // checks stay real there too.
@@ -27,7 +36,7 @@ inline void note() {
 }
 }  // namespace alloc_counter
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(MPC3_TEST_ASAN)
 namespace alloc_counter {
 inline void malloc_hook(const volatile void*, std::size_t) { note(); }
 inline void free_hook(const volatile void*) {}
