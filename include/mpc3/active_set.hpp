@@ -243,17 +243,15 @@ class ActiveSetSolver {
   }
   // Rounding of one row product relative to sum_j |e_ij u_j| (a dot product of vars() terms).
   S rounding(const Rows& rows) const { return S(2) * S(rows.vars() + 2) * eps(); }
-  // The tolerance of row i at the magnitude mag of its product: feasibility relative to the
-  // row's size, plus the rounding of the product and of the (shifted) bounds, plus the absolute
-  // rounding of subnormal arithmetic (a limit of exactly 0 -- u_min = u_max = 0 -- has no size:
-  // its row is polished until the value is subnormal, where each product of the row's dot is
-  // off by up to denorm_min / 2). Not the least normal number: that is 2^52 times larger, and
-  // after the scaling of large data (2^-997 at |x| = 1e300) it exceeded the scaled limits
-  // themselves, so kOptimal plans broke a 1e-3 limit by up to 9e-5 of it.
-  S tolerance(const Rows& rows, int i, const S* lo, const S* hi, S mag) const {
-    return tolerance(rows, i, lo, hi) + rounding(rows) * mag;
-  }
-  S tolerance(const Rows& rows, int i, const S* lo, const S* hi) const {  // at mag = 0
+  // Row i's own tolerance: feasibility relative to the row's size, plus the rounding of the
+  // (shifted) bounds, plus the absolute rounding of subnormal arithmetic (a limit of exactly 0 --
+  // u_min = u_max = 0 -- has no size: its row is polished until the value is subnormal, where
+  // each product of the row's dot is off by up to denorm_min / 2). Not the least normal number:
+  // that is 2^52 times larger, and after the scaling of large data (2^-997 at |x| = 1e300) it
+  // exceeded the scaled limits themselves, so kOptimal plans broke a 1e-3 limit by up to 9e-5 of
+  // it. The rounding of the row's product (rounding() times its magnitude) is added where a
+  // check needs it.
+  S tolerance(const Rows& rows, int i, const S* lo, const S* hi) const {
     const S b = scale_of(lo[i], hi[i]), size = scale_ ? scale_[i] * scale_factor_ : b;
     return SolverTolerances<S>::feasibility * size + rounding(rows) * b +
            S(4) * S(rows.vars() + 2) * std::numeric_limits<S>::denorm_min();
