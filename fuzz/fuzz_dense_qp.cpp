@@ -171,14 +171,19 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   // are only as accurate as their conditioning allows, and their error spreads across columns)
   L g[kV], mag[kV], under[kV];
   for (int j = 0; j < p.n; ++j) {
-    L hrow = 0;
+    L hrow = 0, acol = 0;
     g[j] = p.f[j], mag[j] = std::fabs((L)p.f[j]);
     for (int k = 0; k < p.n; ++k) {
       g[j] += (L)p.H[j * p.n + k] * x[k], mag[j] += std::fabs((L)p.H[j * p.n + k] * x[k]);
       hrow += std::fabs((L)p.H[j * p.n + k]);
     }
-    for (int i = 0; i < p.m; ++i) g[j] += (L)p.A[i * p.n + j] * lam[i], mag[j] += std::fabs((L)p.A[i * p.n + j] * lam[i]);
-    under[j] = hrow * tiny * (1 + 1 / dmin);  // x itself is subnormal (absolute error) below that
+    for (int i = 0; i < p.m; ++i) {
+      g[j] += (L)p.A[i * p.n + j] * lam[i], mag[j] += std::fabs((L)p.A[i * p.n + j] * lam[i]);
+      acol += std::fabs((L)p.A[i * p.n + j]);
+    }
+    // x and the multipliers themselves are subnormal (absolute error) below that: a multiplier of
+    // 9.5e-321 (f of 1e-300, a row of norm 5e19) is 2.6e-4 off by its representation alone
+    under[j] = (hrow * (1 + 1 / dmin) + acol) * tiny;
     hx = std::fmax(hx, mag[j]);
   }
   // Normwise the attainable accuracy is eps cond(H) of the largest term (cond(H) ~ spread^2): H
