@@ -134,7 +134,8 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   const L tiny = 64 * (p.n + 2) * std::ldexp((L)std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(big));
   L fmax = 0, hx = 0;
   for (int j = 0; j < p.n; ++j) fmax = std::fmax(fmax, std::fabs((L)p.f[j]));
-  Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic> active(0, p.n);  // unit rows m_i of W
+  L active[kR][kV];  // unit rows m_i of W (those with a multiplier), for the Gram condition
+  int num_active = 0;
   for (int i = 0; i < p.m; ++i) {
     L ax = 0, mag = 0, mt = 0, m[kV];
     for (int j = 0; j < p.n; ++j) ax += (L)p.A[i * p.n + j] * x[j], mag += std::fabs((L)p.A[i * p.n + j] * x[j]);
@@ -145,9 +146,8 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
       mt += std::fabs(m[j] * w[j]);
     }
     if (lam[i] != 0) {
-      active.conservativeResize(active.rows() + 1, Eigen::NoChange);
-      for (int j = 0; j < p.n; ++j) active(active.rows() - 1, j) = m[j];
-      active.row(active.rows() - 1).normalize();
+      for (int j = 0; j < p.n; ++j) active[num_active][j] = m[j];
+      ++num_active;
     }
     const L scale = std::fmax(std::isfinite(p.lo[i]) ? std::fabs(p.lo[i]) : 0.0, std::isfinite(p.hi[i]) ? std::fabs(p.hi[i]) : 0.0);
     L arow = 0;
@@ -191,16 +191,28 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   // The multipliers solve the Gram system of W's unit rows in w, so they are accurate to eps
   // times its condition: rows 0.07 and 42,356 through an H of 1.6e14 made that 1e-3, and a
   // multiplier 4.6e-3 off (of f = 1e89) was all the solver could give (fuzz/README.md).
-  L gram_cond = 1;
-  if (active.rows() > 0) {
-    const Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic> gram = active * active.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic>> es(gram, Eigen::EigenvaluesOnly);
+  // Computed only for a column that the bound without it does not cover (rare: an eigenvalue
+  // solve for every optimum had tripled the run time).
+  const auto gram_cond = [&]() -> L {
+    if (num_active == 0) return 1;
+    Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic> rows(num_active, p.n);
+    for (int k = 0; k < num_active; ++k)
+      for (int j = 0; j < p.n; ++j) rows(k, j) = active[k][j];
+    rows.rowwise().normalize();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic>> es(
+        rows * rows.transpose(), Eigen::EigenvaluesOnly);
     const L lo_ev = es.eigenvalues().minCoeff(), hi_ev = es.eigenvalues().maxCoeff();
-    gram_cond = lo_ev > 0 ? hi_ev / lo_ev : 1 / eps;
-  }
-  const L normwise = std::fmax(std::fmax(1e-12L, eps * spread * spread), 64 * eps * gram_cond) * hx;
-  for (int j = 0; j < p.n; ++j)
+    return lo_ev > 0 ? hi_ev / lo_ev : 1 / eps;
+  };
+  L normwise = std::fmax(1e-12L, eps * spread * spread) * hx;
+  bool widened = false;
+  for (int j = 0; j < p.n; ++j) {
+    if (!widened && !(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + normwise + under[j])) {
+      normwise = std::fmax(normwise, 64 * eps * gram_cond() * hx);
+      widened = true;
+    }
     FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + normwise + under[j], "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
+  }
   (void)hx;
 }
 
