@@ -40,6 +40,8 @@
 //    relative offset), so relative positions within about that of an edge get the average.
 //    Enumerated only for up to kMaxEnumeratedActive active rows;
 //    beyond that the final basis's dual is returned (and at most 16 distinct duals are averaged).
+//    A candidate basis whose multipliers fail the final basis's stationarity check (two nearly
+//    antiparallel faces of a tiny body, active within the absolute tolerance) is left out.
 //    Flag kScaleDualSet.
 //  * Non-unique contact point (parallel faces or edges: the touching scaled bodies share a
 //    segment or polygon P*, which lies in the plane orthogonal to n = ds/dr_t): ds/dr is unique,
@@ -224,6 +226,13 @@ class SmallLP {
     Vec4 r;
     for (int i = 0; i < 4; ++i) r(i) = h(w[i]) - g.row(w[i]).dot(x.transpose());
     x += lu_solve(r);
+  }
+
+  // max_i |e_4 + sum lambda g_w|_i: how far the multipliers are from stationary for min s.
+  S stationarity() const {
+    Vec4 stat(0, 0, 0, 1);
+    for (int i = 0; i < k; ++i) stat += lambda[i] * g.row(w[i]).transpose();
+    return stat.cwiseAbs().maxCoeff();
   }
 
   // Multipliers of a full working set (k = 4) for c = e_4; false if the rows are dependent.
@@ -504,11 +513,10 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
     lmax = lp.lambda[i] > lmax ? lp.lambda[i] : lmax;
     lmin = lp.lambda[i] < lmin ? lp.lambda[i] : lmin;
   }
+  constexpr S kStationary = 100 * Tol::feasibility;  // of |c| = 1
   {
-    Vec4 stat = e4;
-    for (int i = 0; i < lp.k; ++i) stat += lp.lambda[i] * lp.g.row(lp.w[i]).transpose();
     bool ok = std::isfinite(sstar) && sstar > 0 && lmin >= -Tol::dual * lmax &&
-              stat.cwiseAbs().maxCoeff() <= 100 * Tol::feasibility;
+              lp.stationarity() <= kStationary;
     for (int j = 0; j < lp.rows && ok; ++j) ok = lp.slack(j) >= -10 * lp.tol(j);
     if (!ok) {
       res.status = Status::kNumericalFailure;
@@ -538,7 +546,11 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
             bool feasible = true;
             for (int i = 0; i < 4; ++i) mx = lp.lambda[i] > mx ? lp.lambda[i] : mx;
             for (int i = 0; i < 4; ++i) feasible = feasible && lp.lambda[i] >= -Tol::dual * mx;
-            if (!feasible || !(mx > 0)) continue;
+            // A basis of two nearly antiparallel faces is nonsingular but so ill-conditioned
+            // that its multipliers (up to 1e11 on a body 1e-11 across, all of whose faces are
+            // active within the absolute tolerance) are not a dual at all: skip it as the
+            // final basis would be failed by the residual check.
+            if (!feasible || !(mx > 0) || !(lp.stationarity() <= kStationary)) continue;
             S cand[kMaxEnumeratedActive];
             for (int i = 0; i < na; ++i) cand[i] = 0;
             const int pos[4] = {a, b, c, e};
