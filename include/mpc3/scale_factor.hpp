@@ -546,15 +546,19 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
             bool feasible = true;
             for (int i = 0; i < 4; ++i) mx = lp.lambda[i] > mx ? lp.lambda[i] : mx;
             for (int i = 0; i < 4; ++i) feasible = feasible && lp.lambda[i] >= -Tol::dual * mx;
-            // A basis of two nearly antiparallel faces is nonsingular but so ill-conditioned
-            // that its multipliers (up to 1e11 on a body 1e-11 across, all of whose faces are
-            // active within the absolute tolerance) are not a dual at all: skip it as the
-            // final basis would be failed by the residual check.
-            if (!feasible || !(mx > 0) || !(lp.stationarity() <= kStationary)) continue;
+            if (!feasible || !(mx > 0)) continue;
+            // The dual as it would be averaged (negative multipliers within the tolerance set
+            // to 0) must be stationary, as the final basis's is: a basis of two nearly
+            // antiparallel faces is nonsingular but so ill-conditioned that its multipliers (up
+            // to 1e11 on a body 1e-11 across, all of whose faces are active within the absolute
+            // tolerance) are no dual at all, and the relative sign tolerance then admits
+            // multipliers of -20.
+            for (int i = 0; i < 4; ++i) lp.lambda[i] = lp.lambda[i] > 0 ? lp.lambda[i] : S(0);
+            if (!(lp.stationarity() <= kStationary)) continue;
             S cand[kMaxEnumeratedActive];
             for (int i = 0; i < na; ++i) cand[i] = 0;
             const int pos[4] = {a, b, c, e};
-            for (int i = 0; i < 4; ++i) cand[pos[i]] = lp.lambda[i] > 0 ? lp.lambda[i] : S(0);
+            for (int i = 0; i < 4; ++i) cand[pos[i]] = lp.lambda[i];
             bool seen = false;
             for (int q = 0; q < nd && !seen; ++q) {
               S diff = 0;

@@ -480,45 +480,54 @@ void test_degenerate() {
   }
 }
 
-// Found by fuzz_scale_factor (fuzz/corpus/fuzz_scale_factor/regression-ill-conditioned-dual): a
+// Found by fuzz_scale_factor (fuzz/corpus/fuzz_scale_factor/regression-ill-conditioned-dual*): a
 // chaser about 1e-11 across, so at s = 9 all six of its faces are active within the absolute
 // tolerance and the dual is averaged over every dual-feasible 4-subset of seven rows. Two of its
-// faces are nearly antiparallel; a basis holding both had multipliers of 5.6e10 that passed the
-// sign test, and the average's sum z b was 3.64, not 1. Such a body is a point to the target, so
-// ds/dr_c is the target face's gradient n / b (here t3, -y in the body, (0, 0, -1) in the world).
+// faces are nearly antiparallel; a basis holding both had multipliers of 2e10 to 6e10, and the
+// average's sum z b was 3.64 (the first input: its multipliers were not stationary) or 1.86 (the
+// second: stationary, but with a multiplier of about -20 admitted by the relative sign tolerance
+// and set to 0). Such a body is a point to the target, so ds/dr_c is the target face's gradient
+// n / b (here t3, -y in the body, (0, 0, -1) in the world).
 void test_ill_conditioned_dual() {
   using Small = mpc3::Polytope<6>;
-  const double a[18] = {1.2197168576986281e-11, 1, 1.0710880429480769e-11,
-                        0.4743484400719169, -0.61621539101618461, -0.6287067275575392,
-                        -9.9999853007658277e-12, 1.2415398496152863e-11, 1,
-                        1, -1.0717369785572739e-10, 1.1725040120399678e-10,
-                        0.60506676637975065, 0.49539991718472726, 0.62327612682992883,
-                        -1, 8.0198423408497891e-12, -3.5230824619929852e-11};
-  const double b[6] = {8.3776749965825726e-12, 3.38925129204593e-12, 9.1619433289610403e-12,
-                       3.7769388466178551e-11, 0.90107508098252964, 1.8712874259004477e-11};
-  const Small chaser = Small::from_halfspaces(a, b, 6);
-  const Small target = Small::box(Vec3(0.8781636494211853, 0.36048719375394284, 0.28228991427458822));
-  Mat3 rc, rt;
+  Mat3 perm, rc;
+  perm << 0, 0, 1, 1, 0, 0, 0, 1, 0;
   rc << 0.29497448585532682, 0.54524097138953009, -0.78466702225376317,
       -0.75629195516857095, -0.36865709144396663, -0.54047611184526556,
       -0.58396278241141897, 0.75286401962524241, 0.30361692428459375;
-  rt << 0, 0, 1, 1, 0, 0, 0, 1, 0;
-  const Pose pc(Vec3(1.3128258604556322, 0.22227025870233774, -1.2562280604615808), rc);
-  const Pose pt(Vec3(1.8322953945025802, -0.0073994672524277123, 1.9999999990686774), rt);
-  CHECK(chaser.valid() && pc.valid() && pt.valid());
-  const auto r = mpc3::scale_factor(chaser, pc, target, pt);
-  CHECK(r.status == mpc3::Status::kOptimal);
-  CHECK_NEAR(r.s, 9.0328536374361458, 1e-12);
-  double sum = 0;
-  for (int j = 0; j < 6; ++j) sum += r.z_chaser(j) * b[j] + r.z_target(j) * target.offsets()(j);
-  const Vec3 balance = rc * chaser.normals().transpose() * r.z_chaser +
-                       rt * target.normals().transpose() * r.z_target;
-  std::printf("ill-conditioned dual (fuzz finding): sum z b - 1 = %.1e, |R_c A_c' z_c + R_t A_t' "
-              "z_t| = %.1e, max z %.2e\n", sum - 1, balance.norm(),
-              std::max(r.z_chaser.maxCoeff(), r.z_target.maxCoeff()));
-  CHECK(std::fabs(sum - 1) < 1e-9);
-  CHECK(balance.norm() < 1e-8);
-  CHECK((r.ds_dr_chaser - Vec3(0, 0, -1 / 0.36048719375394284)).norm() < 1e-9);
+  for (int input = 0; input < 2; ++input) {
+    double a[18] = {1.2197168576986281e-11, 1, 1.0710880429480769e-11,
+                    0.4743484400719169, -0.61621539101618461, -0.6287067275575392,
+                    -9.9999853007658277e-12, 1.2415398496152863e-11, 1,
+                    1, -1.0717369785572739e-10, 1.1725040120399678e-10,
+                    0.60506676637975065, 0.49539991718472726, 0.62327612682992883,
+                    -1, 8.0198423408497891e-12, -3.5230824619929852e-11};
+    double b[6] = {8.3776749965825726e-12, 3.38925129204593e-12, 9.1619433289610403e-12,
+                   3.7769388466178551e-11, 0.90107508098252964, 1.8712874259004477e-11};
+    Pose pc(Vec3(1.3128258604556322, 0.22227025870233774, -1.2562280604615808), rc);
+    Pose pt(Vec3(1.8322953945025802, -0.0073994672524277123, 1.9999999990686774), perm);
+    if (input == 1) {
+      a[10] = -1.0718099891865864e-10, a[11] = 1.1725838872868829e-10, b[3] = 3.7771961454585071e-11;
+      pc = Pose(Vec3(1.3128258604556322, 0.22227025870233774, -1.2500000009313226), perm);
+      pt.position.setConstant(1.9999999990686774);
+    }
+    const Small chaser = Small::from_halfspaces(a, b, 6);
+    const Small target = Small::box(Vec3(0.8781636494211853, 0.36048719375394284, 0.28228991427458822));
+    CHECK(chaser.valid() && pc.valid() && pt.valid());
+    const auto r = mpc3::scale_factor(chaser, pc, target, pt);
+    CHECK(r.status == mpc3::Status::kOptimal);
+    CHECK_NEAR(r.s, input == 0 ? 9.0328536374361458 : 9.0155768531685254, 1e-9);
+    double sum = 0;
+    for (int j = 0; j < 6; ++j) sum += r.z_chaser(j) * b[j] + r.z_target(j) * target.offsets()(j);
+    const Vec3 balance = pc.rotation * chaser.normals().transpose() * r.z_chaser +
+                         pt.rotation * target.normals().transpose() * r.z_target;
+    std::printf("ill-conditioned dual (fuzz finding %d): sum z b - 1 = %.1e, |R_c A_c' z_c + R_t "
+                "A_t' z_t| = %.1e, max z %.2e\n", input + 1, sum - 1, balance.norm(),
+                std::max(r.z_chaser.maxCoeff(), r.z_target.maxCoeff()));
+    CHECK(std::fabs(sum - 1) < 1e-9);
+    CHECK(balance.norm() < 1e-8);
+    CHECK((r.ds_dr_chaser - Vec3(0, 0, -1 / 0.36048719375394284)).norm() < 1e-9);
+  }
 }
 
 // Median time of one solve (with gradients) for two unit cubes in random poses, batches of 64.
