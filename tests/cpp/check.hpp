@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 namespace check {
 
@@ -24,20 +25,21 @@ inline bool report(bool ok, const char* what, const char* file, int line) {
 inline bool near(double a, double b, double tol) { return std::fabs(a - b) <= tol; }
 
 // int_a^b g by composite 5-point Gauss-Legendre (exact to degree 9 on each panel): an independent
-// integrator for checking polynomial trajectories.
+// integrator for checking polynomial trajectories. g may return a double or a fixed-size Eigen
+// array (many integrals from one evaluation per node: the M7 runs this in QEMU).
 template <typename G>
-double integrate(G g, double a, double b, int panels = 200) {
+auto integrate(G g, double a, double b, int panels = 200) {
   const double x[5] = {0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
                        0.9061798459386640};
   const double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
                        0.2369268850561891, 0.2369268850561891};
   const double h = (b - a) / panels;
-  double s = 0;
+  std::decay_t<decltype(g(a))> s = w[0] * g(a + 0.5 * h);  // the first panel's centre
   for (int p = 0; p < panels; ++p) {
     const double c = a + (p + 0.5) * h;
-    for (int i = 0; i < 5; ++i) s += w[i] * g(c + 0.5 * h * x[i]);
+    for (int i = p == 0; i < 5; ++i) s += w[i] * g(c + 0.5 * h * x[i]);
   }
-  return s * 0.5 * h;
+  return (0.5 * h) * s;  // = s * 0.5 * h exactly (0.5 h is exact)
 }
 
 inline int summary(const char* name) {

@@ -7,13 +7,42 @@
 
 namespace {
 
-// int_{-1}^{b} g, by check.hpp's composite Gauss-Legendre rule.
-template <typename G>
-double integrate(G g, double b, int panels = 200) {
-  return check::integrate(g, -1.0, b, panels);
-}
-
 double cheb_t(int j, double x) { return std::cos(j * std::acos(std::fmax(-1.0, std::fmin(1.0, x)))); }
+
+// Many integrands at once, so that each T_j(s) is evaluated once per quadrature node (the M7
+// runs this test in QEMU, where cos and acos dominate): a plain table, which check::integrate
+// can scale and sum (cheaper to compile than Eigen's fixed-size expressions).
+template <int R, int C>
+struct Table {
+  double v[R][C];
+  Table& operator+=(const Table& o) {
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) v[i][j] += o.v[i][j];
+    return *this;
+  }
+  friend Table operator*(double w, Table t) {
+    for (int i = 0; i < R; ++i)
+      for (int j = 0; j < C; ++j) t.v[i][j] *= w;
+    return t;
+  }
+};
+// T_j(s) and (tau - s) T_j(s), j < m: the integrands of beta and gamma.
+template <int m>
+Table<m, 2> beta_gamma_integrands(double tau, double s) {
+  Table<m, 2> r;
+  for (int j = 0; j < m; ++j) r.v[j][0] = cheb_t(j, s), r.v[j][1] = (tau - s) * r.v[j][0];
+  return r;
+}
+// T_i(s) T_j(s), i, j < ns: the integrands of the exact form.
+template <int ns>
+Table<ns, ns> product_integrands(double s) {
+  double t[ns];
+  for (int j = 0; j < ns; ++j) t[j] = cheb_t(j, s);
+  Table<ns, ns> r;
+  for (int i = 0; i < ns; ++i)
+    for (int j = 0; j < ns; ++j) r.v[i][j] = t[i] * t[j];
+  return r;
+}
 
 template <int N>
 void check_order() {
@@ -30,21 +59,20 @@ void check_order() {
     CHECK_NEAR(q, mpc3::cheb::integral(j), 1e-14);
   }
   for (int j = 0; j < m; ++j) CHECK_NEAR(ops.T_start(j), cheb_t(j, -1), 0);
+  // composite Gauss-Legendre integrals from -1
   for (int k = 0; k < m; ++k) {
     const double tau = ops.nodes(k);
+    const Table<m, 2> bg =
+        check::integrate([&](double s) { return beta_gamma_integrands<m>(tau, s); }, -1.0, tau);
     for (int j = 0; j < m; ++j) {
-      const double b = integrate([&](double s) { return cheb_t(j, s); }, tau);
-      const double g = integrate([&](double s) { return (tau - s) * cheb_t(j, s); }, tau);
-      CHECK_NEAR(ops.beta(k, j), b, 1e-13);
-      CHECK_NEAR(ops.gamma(k, j), g, 1e-13);
+      CHECK_NEAR(ops.beta(k, j), bg.v[j][0], 1e-13);
+      CHECK_NEAR(ops.gamma(k, j), bg.v[j][1], 1e-13);
     }
   }
   constexpr int ns = N + 3;
+  const Table<ns, ns> e = check::integrate(product_integrands<ns>, -1.0, 1.0, 2000);
   for (int i = 0; i < ns; ++i)
-    for (int j = 0; j < ns; ++j) {
-      const double e = integrate([&](double s) { return cheb_t(i, s) * cheb_t(j, s); }, 1.0, 2000);
-      CHECK_NEAR(ops.exact_form(i, j), e, 1e-13);
-    }
+    for (int j = 0; j < ns; ++j) CHECK_NEAR(ops.exact_form(i, j), e.v[i][j], 1e-13);
 }
 
 template <int... Ns>
