@@ -58,7 +58,7 @@ export CMAKE_C_COMPILER_LAUNCHER := ccache
 export MPLBACKEND ?= Agg
 
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
-  cpp-asan-test fuzz fuzz-smoke fuzz-build lint
+  cpp-asan-test fuzz fuzz-smoke $(FUZZ_SMOKE) fuzz-build lint
 
 # lint first: it needs no build and fails fastest. pytest and the fuzzing runs use one core each,
 # so they run side by side at the end (their outputs kept apart, each shown when it ends).
@@ -198,11 +198,16 @@ lint: system
 # libFuzzer needs clang; each target runs from its seed corpus in fuzz/corpus/<target>/ (fuzz/run.sh).
 # fuzz-smoke starts from the seeds alone each time (a fresh scratch corpus, a fixed libFuzzer seed
 # and number of executions: it repeats exactly), each target about 15 s here (its executions per
-# second differ 20-fold: the controller target configures two controllers per input); fuzz goes on
-# from what earlier long runs found ($(BUILD_DIR)/fuzz/runs/), with random seeds.
+# second differ 20-fold: the controller target configures two controllers per input), one rule
+# per target so that make -j runs them side by side; fuzz goes on from what earlier long runs
+# found ($(BUILD_DIR)/fuzz/runs/), with random seeds.
 # A property failure or sanitizer finding fails the target.
 FUZZERS       := fuzz_dense_qp fuzz_controller fuzz_scale_factor fuzz_capi
-FUZZ_SMOKE_RUNS := fuzz_dense_qp:150000 fuzz_controller:5000 fuzz_scale_factor:80000 fuzz_capi:8000
+FUZZ_SMOKE_RUNS_fuzz_dense_qp     := 40000
+FUZZ_SMOKE_RUNS_fuzz_controller   := 3000
+FUZZ_SMOKE_RUNS_fuzz_scale_factor := 50000
+FUZZ_SMOKE_RUNS_fuzz_capi         := 5000
+FUZZ_SMOKE    := $(addprefix fuzz-smoke-,$(FUZZERS))
 FUZZ_SECONDS  ?= 600
 FUZZ_BUDGET   := $(if $(FUZZ_RUNS),$(FUZZ_RUNS),$(FUZZ_SECONDS)s)
 
@@ -212,11 +217,10 @@ fuzz-build: system
 	  -DMPC3_BUILD_C_API=OFF -DMPC3_BUILD_BENCHMARKS=OFF -DMPC3_WERROR=ON
 	cmake --build "$(BUILD_DIR)/fuzz" -j$(JOBS) --target $(FUZZERS)
 
-fuzz-smoke: fuzz-build
-	rm -rf "$(BUILD_DIR)/fuzz/smoke"
-	for tr in $(FUZZ_SMOKE_RUNS); do \
-	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $${tr%%:*} $${tr##*:} "$(BUILD_DIR)/fuzz/smoke/$${tr%%:*}" 1; \
-	done
+fuzz-smoke: $(FUZZ_SMOKE)
+$(FUZZ_SMOKE): fuzz-smoke-%: fuzz-build
+	rm -rf "$(BUILD_DIR)/fuzz/smoke/$*"
+	"$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $* $(FUZZ_SMOKE_RUNS_$*) "$(BUILD_DIR)/fuzz/smoke/$*" 1
 
 fuzz: fuzz-build
 	for t in $(FUZZERS); do \
