@@ -40,8 +40,9 @@
 //    relative offset), so relative positions within about that of an edge get the average.
 //    Enumerated only for up to kMaxEnumeratedActive active rows;
 //    beyond that the final basis's dual is returned (and at most 16 distinct duals are averaged).
-//    A candidate basis whose multipliers fail the final basis's stationarity check (two nearly
-//    antiparallel faces of a tiny body, active within the absolute tolerance) is left out.
+//    A candidate basis whose dual (its multipliers within the sign tolerance of 0 set to 0) fails
+//    the final basis's stationarity check is left out: two nearly antiparallel faces of a tiny
+//    body, all of whose faces are active within the absolute tolerance, give such bases.
 //    Flag kScaleDualSet.
 //  * Non-unique contact point (parallel faces or edges: the touching scaled bodies share a
 //    segment or polygon P*, which lies in the plane orthogonal to n = ds/dr_t): ds/dr is unique,
