@@ -237,10 +237,12 @@ void float_agrees_with_double() {
 }  // namespace
 
 int main() {
+  // Sizes this file instantiates anyway (each new size costs about 25 s of make test's CPU
+  // over its three builds); the C API's grid, which pytest steps, has the others.
   unconstrained_plan_is_exact<3, 1>(mpc3::Quadrature::kExact, mpc3::Units::kPhysical);
-  unconstrained_plan_is_exact<5, 3>(mpc3::Quadrature::kFejer, mpc3::Units::kTau);
+  unconstrained_plan_is_exact<3, 3>(mpc3::Quadrature::kFejer, mpc3::Units::kTau);
   unconstrained_plan_is_exact<8, 6>(mpc3::Quadrature::kExact, mpc3::Units::kTau);
-  unconstrained_plan_is_exact<10, 2>(mpc3::Quadrature::kFejer, mpc3::Units::kPhysical);
+  unconstrained_plan_is_exact<8, 1>(mpc3::Quadrature::kFejer, mpc3::Units::kPhysical);
   hard_limits();
   closed_loop_warm_equals_cold_and_no_heap();
   invalid_input_changes_nothing();

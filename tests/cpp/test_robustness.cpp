@@ -235,7 +235,7 @@ void zero_limit_at_every_magnitude() {
 // current period, k Ts after the plan), clamped to the control limits, until the horizon is used
 // up; then zero. The age counts the failed steps; a success resets it.
 void fallback_previous_plan() {
-  static mpc3::Controller<5, 1> c;
+  static mpc3::Controller<3, 1> c;
   mpc3::Options<1> o;
   o.horizon = 4;
   o.control_period = 1;
@@ -283,7 +283,7 @@ void fallback_previous_plan() {
 
 // With u(t0) applied the fallback is the plan's control at k Ts, clamped.
 void fallback_start_control() {
-  static mpc3::Controller<5, 1> c;
+  static mpc3::Controller<3, 1> c;
   mpc3::Options<1> o;
   o.horizon = 4;
   o.control_period = 0.5;

@@ -13,22 +13,24 @@
 namespace {
 
 // mean_{[0, Ts]} u(t) = (v(Ts) - v0) / Ts, by quadrature of the planned control.
+// Three axes, as no_limit_cycle's controller: one size less to compile.
 template <int N>
 void sample_mean_is_the_plans_mean() {
-  static mpc3::Controller<N, 2> c;
-  mpc3::Options<2> o;
+  static mpc3::Controller<N, 3> c;
+  mpc3::Options<3> o;
   o.horizon = 7;
   o.control_period = 1.3;
-  o.control_weight << 3, 0.2;
-  o.velocity_weight << 0.5, 0;
+  o.control_weight << 3, 0.2, 1;
+  o.velocity_weight << 0.5, 0, 2;
   CHECK(c.configure(o) == mpc3::Status::kOptimal);
   check::Random rng(N);
   double worst = 0;
   for (int t = 0; t < 50; ++t) {
-    Eigen::Vector2d x(rng.normal(), rng.normal()), v(rng.normal(), rng.normal()), xt(0, 1);
+    Eigen::Vector3d x(rng.normal(), rng.normal(), rng.normal()), v(rng.normal(), rng.normal(), rng.normal()),
+        xt(0, 1, -0.5);
     const auto r = c.step(x, v, xt);
     CHECK(r.status == mpc3::Status::kOptimal);
-    for (int a = 0; a < 2; ++a) {
+    for (int a = 0; a < 3; ++a) {
       const double mean =
           check::integrate([&](double s) { return c.plan().control(s)(a); }, 0, 1.3) / 1.3;
       const double dv = (c.plan().velocity(1.3)(a) - v(a)) / 1.3;
