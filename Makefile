@@ -60,9 +60,12 @@ export MPLBACKEND ?= Agg
 .PHONY: test demo montecarlo bench bench-m7 firmware build-times clean distclean system venv install cpp-test m7-test py-test \
   cpp-asan-test fuzz fuzz-smoke $(FUZZ_SMOKE) fuzz-build lint
 
-# lint first: it needs no build and fails fastest. pytest and the fuzzing runs use one core each,
-# so they run side by side at the end (their outputs kept apart, each shown when it ends).
-test: lint install cpp-test cpp-asan-test m7-test
+# lint first: it needs no build and fails fastest; the venv is made beside it (pip unpacking
+# wheels is mostly I/O). pytest and the fuzzing runs use one core each, so they run side by side
+# at the end (outputs kept apart, each shown when it ends).
+test:
+	@$(MAKE) --no-print-directory -j2 --output-sync=target lint venv
+	@$(MAKE) --no-print-directory install cpp-test cpp-asan-test m7-test
 	@$(MAKE) --no-print-directory -j2 --output-sync=target py-test fuzz-smoke
 
 # The plots of the controller (out/), then the docking application (out/docking/): one run and

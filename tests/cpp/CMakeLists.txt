@@ -8,6 +8,9 @@ foreach(t IN LISTS MPC3_CPP_TESTS)
   target_compile_options(${t} PRIVATE -fno-exceptions -fno-rtti ${MPC3_WARNINGS} -Wno-conversion)
   add_test(NAME ${t} COMMAND ${t})
 endforeach()
+# The longest first (a fresh build has no CTest timing history to order by): with -j2 the two
+# cores then finish together.
+set_tests_properties(test_keepout test_robustness PROPERTIES COST 100)
 
 # libccd (Debian libccd-dev, pkg-config "ccd") is the independent oracle of the scale factor: it
 # is linked into this one test, never into the core or the C API.

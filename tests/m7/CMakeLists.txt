@@ -22,6 +22,8 @@ foreach(t test_chebyshev test_active_set test_controller test_discrete test_keep
   set_tests_properties(m7_${t} PROPERTIES TIMEOUT ${MPC3_M7_TEST_TIMEOUT}
                        FAIL_REGULAR_EXPRESSION "malloc trap|\\[m7\\] (exception|abort|assert)")
 endforeach()
+# The longest first (43 s and 28 s of 90 s in QEMU here): with -j2 the cores finish together.
+set_tests_properties(m7_test_robustness m7_test_keepout PROPERTIES COST 100)
 
 # Single precision: the dense QP, the controller and the discrete baseline in float against double.
 mpc3_m7_test(m7_test_float SOURCES test_float.cpp)

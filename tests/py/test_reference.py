@@ -123,6 +123,15 @@ def feasible(A, lo, hi):
     return res.status == 0
 
 
+def within_bounds(A, lo, hi, x):
+    """lo <= A x <= hi to 1e-9 of the largest finite bound (kkt_residual's scale)."""
+    if A.shape[0] == 0:
+        return True
+    b = np.concatenate([lo[np.isfinite(lo)], hi[np.isfinite(hi)], [0.0]])
+    ax = A @ x
+    return max((ax - hi).max(), (lo - ax).max()) <= 1e-9 * (1 + np.abs(b).max())
+
+
 def reference_solutions(H, f, A, lo, hi):
     """(x_quadprog or None if it reports infeasible, (x_daqp, exitflag))."""
     eq = lo == hi
@@ -205,7 +214,9 @@ def test_random_qps_agree_with_quadprog_and_daqp():
         solver.setup(H, A)
         r = solver.solve(f, lo, hi)
         xq, (xd, flag) = reference_solutions(H, f, A, lo, hi)
-        if not feasible(A, lo, hi):
+        # An optimum within the bounds is itself the proof of feasibility; HiGHS (85 % of this
+        # test's time) decides the rest, so a wrong "optimal" outside the bounds still fails.
+        if not (r.status is mpc3_c.Status.OPTIMAL and within_bounds(A, lo, hi, r.x)) and not feasible(A, lo, hi):
             # Never optimal; proven infeasible (a Farkas combination of the bounds themselves,
             # active_set.hpp) or, where the dual ray is too inaccurate to prove it, a failure.
             assert r.status is not mpc3_c.Status.OPTIMAL and r.status.is_solver_failure, (
@@ -234,7 +245,7 @@ def test_random_qps_agree_with_quadprog_and_daqp():
     assert worst_kkt <= 1e-9
     assert worst_daqp <= 1e-8  # DAQP's own tolerances are looser than ours
     assert counts["infeasible"] > 500 and counts["optimal"] > 3000
-    assert counts["infeasible unproven"] <= 8  # 4 of 1,977 here (numerical failures, never optimal)
+    assert counts["infeasible unproven"] <= 8  # 7 of 1,977 here (numerical failures, never optimal)
 
 
 def test_warm_start_gives_cold_solution_on_random_qps():
