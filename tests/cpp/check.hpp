@@ -25,8 +25,8 @@ inline bool report(bool ok, const char* what, const char* file, int line) {
 inline bool near(double a, double b, double tol) { return std::fabs(a - b) <= tol; }
 
 // int_a^b g by composite 5-point Gauss-Legendre (exact to degree 9 on each panel): an independent
-// integrator for checking polynomial trajectories. g may return a double or a fixed-size Eigen
-// array (many integrals from one evaluation per node: the M7 runs this in QEMU).
+// integrator for checking polynomial trajectories. g may return a double or any value that a
+// double scales and += adds (test_chebyshev: a table of integrands from one evaluation per node).
 template <typename G>
 auto integrate(G g, double a, double b, int panels = 200) {
   const double x[5] = {0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,

@@ -123,13 +123,17 @@ def feasible(A, lo, hi):
     return res.status == 0
 
 
+def bound_scale(lo, hi):
+    """1 + the largest finite bound: what primal residuals are relative to."""
+    return 1 + np.abs(np.concatenate([lo[np.isfinite(lo)], hi[np.isfinite(hi)], [0.0]])).max()
+
+
 def within_bounds(A, lo, hi, x):
-    """lo <= A x <= hi to 1e-9 of the largest finite bound (kkt_residual's scale)."""
+    """lo <= A x <= hi to 1e-9 of bound_scale."""
     if A.shape[0] == 0:
         return True
-    b = np.concatenate([lo[np.isfinite(lo)], hi[np.isfinite(hi)], [0.0]])
     ax = A @ x
-    return max((ax - hi).max(), (lo - ax).max()) <= 1e-9 * (1 + np.abs(b).max())
+    return max((ax - hi).max(), (lo - ax).max()) <= 1e-9 * bound_scale(lo, hi)
 
 
 def reference_solutions(H, f, A, lo, hi):
@@ -160,8 +164,7 @@ def kkt_residual(H, f, A, lo, hi, x, lam):
     1 + |b| (the largest finite bound)."""
     r = np.abs(H @ x + f + A.T @ lam).max() / (1 + np.abs(f).max())
     if A.shape[0]:
-        b = np.concatenate([lo[np.isfinite(lo)], hi[np.isfinite(hi)], [0.0]])
-        scale = 1 + np.abs(b).max()
+        scale = bound_scale(lo, hi)
         ax = A @ x
         res = [(ax - hi).max(), (lo - ax).max()]
         act_hi = lam > 0
@@ -216,7 +219,8 @@ def test_random_qps_agree_with_quadprog_and_daqp():
         xq, (xd, flag) = reference_solutions(H, f, A, lo, hi)
         # An optimum within the bounds is itself the proof of feasibility; HiGHS (85 % of this
         # test's time) decides the rest, so a wrong "optimal" outside the bounds still fails.
-        if not (r.status is mpc3_c.Status.OPTIMAL and within_bounds(A, lo, hi, r.x)) and not feasible(A, lo, hi):
+        proven = r.status is mpc3_c.Status.OPTIMAL and within_bounds(A, lo, hi, r.x)
+        if not proven and not feasible(A, lo, hi):
             # Never optimal; proven infeasible (a Farkas combination of the bounds themselves,
             # active_set.hpp) or, where the dual ray is too inaccurate to prove it, a failure.
             assert r.status is not mpc3_c.Status.OPTIMAL and r.status.is_solver_failure, (
