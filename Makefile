@@ -8,7 +8,7 @@
 #   make lint   clang-tidy and cppcheck on include/ and src/, zero findings (tools/lint.sh; about
 #               2 min on 2 idle cores)
 #   make fuzz   the libFuzzer targets for longer (FUZZ_SECONDS each, default 600, or FUZZ_RUNS
-#               executions each; fuzz/README.md)
+#               executions each, FUZZ_JOBS processes at a time; fuzz/README.md)
 #   make demo   the Python demo (python -m mpc3_c.demo) and the docking application: plots in out/
 #   make montecarlo  the docking application's 500-run Monte Carlo campaign (out/docking/montecarlo)
 #   make bench  mpc3 against DAQP, OSQP, quadprog and TinyMPC (from PyPI), native and Python
@@ -212,6 +212,7 @@ FUZZ_SMOKE_RUNS_fuzz_scale_factor := 50000
 FUZZ_SMOKE_RUNS_fuzz_capi         := 5000
 FUZZ_SMOKE    := $(addprefix fuzz-smoke-,$(FUZZERS))
 FUZZ_SECONDS  ?= 600
+FUZZ_JOBS     ?= 1
 FUZZ_BUDGET   := $(if $(FUZZ_RUNS),$(FUZZ_RUNS),$(FUZZ_SECONDS)s)
 
 fuzz-build: system
@@ -227,7 +228,7 @@ $(FUZZ_SMOKE): fuzz-smoke-%: fuzz-build
 
 fuzz: fuzz-build
 	for t in $(FUZZERS); do \
-	  "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_BUDGET) "$(BUILD_DIR)/fuzz/runs/$$t"; \
+	  FUZZ_JOBS=$(FUZZ_JOBS) "$(ROOT)/fuzz/run.sh" "$(BUILD_DIR)/fuzz" $$t $(FUZZ_BUDGET) "$(BUILD_DIR)/fuzz/runs/$$t"; \
 	done
 
 # ---- cleaning -----------------------------------------------------------------------------
