@@ -11,8 +11,8 @@ deadline, a fixed number of examples per test (the numbers at @examples).
 
 Where a property found a defect of the library, the case is reproduced by a test at the end of
 the file (FINDING 1-4). Findings 1, 2 and 4 (false INFEASIBLE claims) are fixed (active_set.hpp,
-farkas) and are regression tests now; finding 3, still open and rare (the examples here do not
-meet it), is a strict xfail, which fails as soon as the library is fixed.
+farkas), finding 3 (a warm step 1.26e-9 outside a hard limit) by the certificate's compensated
+row check; all four are regression tests now.
 
 Only sizes that the default build and the reduced grid of a quick local build both have are used,
 so that MPC3_LIBRARY may point at either.
@@ -849,7 +849,7 @@ def test_a_bad_qp_call_raises_naming_the_argument_and_keeps_the_problem(qp, data
     assert bits(a.x) == bits(b.x) and bits(a.lam) == bits(b.lam)
 
 
-# ---- findings: defects the properties found (1, 2, 4 fixed; 3 open, kept out above) -----------
+# ---- findings: defects the properties found (all four fixed) --------------------------------
 def test_finding_1_v0_on_a_velocity_bound_in_tau_units_is_not_infeasible():
     """Fixed by the Farkas test's reach (a residual limits how far out a dual ray proves
     infeasibility). Found by test_a_feasible_hard_problem_is_never_reported_infeasible. The controller may
@@ -919,8 +919,7 @@ def test_finding_4_redundant_equality_rows_with_a_zero_bound_are_not_infeasible(
     minimiser. QpSolver reports INFEASIBLE (0 iterations), in 18 of the 24 orders of the rows,
     for H = I and H = 1e-6 I alike. With x = (1, 2, 3) and the bounds A x (none of them 0) it is
     OPTIMAL: a row whose bounds are 0 has no size, so its tolerance is the rounding alone, and the
-    rounding residue of the dependent row seems to be taken for a proof of infeasibility. (Maybe
-    the open fuzz finding fuzz/findings/fuzz_dense_qp-false-infeasible.)"""
+    rounding residue of the dependent row seems to be taken for a proof of infeasibility."""
     A = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, -1.0, 2.0], [0.0, 1.0, -1.0]])
     b = np.array([1.0, 0.0, 0.0, 0.0])
     solver = QpSolver(3, 4)
