@@ -134,7 +134,8 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   const L tiny = 64 * (p.n + 2) * std::ldexp((L)std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(big));
   L fmax = 0, hx = 0;
   for (int j = 0; j < p.n; ++j) fmax = std::fmax(fmax, std::fabs((L)p.f[j]));
-  L active[kR][kV];  // unit rows m_i of W (those with a multiplier), for the Gram condition
+  // rows m_i of W with a multiplier, for the Gram condition (fixed capacity: no heap per input)
+  Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic, 0, kR, kV> active(p.m, p.n);
   int num_active = 0;
   for (int i = 0; i < p.m; ++i) {
     L ax = 0, mag = 0, mt = 0, m[kV];
@@ -146,7 +147,7 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
       mt += std::fabs(m[j] * w[j]);
     }
     if (lam[i] != 0) {
-      for (int j = 0; j < p.n; ++j) active[num_active][j] = m[j];
+      for (int j = 0; j < p.n; ++j) active(num_active, j) = m[j];
       ++num_active;
     }
     const L scale = std::fmax(std::isfinite(p.lo[i]) ? std::fabs(p.lo[i]) : 0.0, std::isfinite(p.hi[i]) ? std::fabs(p.hi[i]) : 0.0);
@@ -195,9 +196,7 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
   // solve for every optimum had tripled the run time).
   const auto gram_cond = [&]() -> L {
     if (num_active == 0) return 1;
-    Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic> rows(num_active, p.n);
-    for (int k = 0; k < num_active; ++k)
-      for (int j = 0; j < p.n; ++j) rows(k, j) = active[k][j];
+    auto rows = active.topRows(num_active);
     rows.rowwise().normalize();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<L, Eigen::Dynamic, Eigen::Dynamic>> es(
         rows * rows.transpose(), Eigen::EigenvaluesOnly);
@@ -213,7 +212,6 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
     }
     FUZZ_CHECK(std::fabs(g[j]) <= 1e-7L * (mag[j] + fmax) + normwise + under[j], "stationarity %d: %.3Lg of %.3Lg", j, g[j], mag[j]);
   }
-  (void)hx;
 }
 
 // Reported infeasible: no point holds every row with a margin within the reach that the solver's
