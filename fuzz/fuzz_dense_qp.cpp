@@ -13,6 +13,7 @@
 #include <mpc3/dense_qp.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <initializer_list>
 
 #include "fuzz_support.hpp"
@@ -175,8 +176,11 @@ void check_kkt(const Problem& p, const double* x, const double* lam) {
     L hrow = 0, acol = 0;
     g[j] = p.f[j], mag[j] = std::fabs((L)p.f[j]);
     for (int k = 0; k < p.n; ++k) {
-      g[j] += (L)p.H[j * p.n + k] * x[k], mag[j] += std::fabs((L)p.H[j * p.n + k] * x[k]);
-      hrow += std::fabs((L)p.H[j * p.n + k]);
+      // the H that DenseQp solves with: its lower triangle (setup accepts an asymmetry up to
+      // 1e3 eps max|H|, which at x = 7e229 is 2e224 of stationarity on its own)
+      const L h = p.H[std::max(j, k) * p.n + std::min(j, k)];
+      g[j] += h * x[k], mag[j] += std::fabs(h * x[k]);
+      hrow += std::fabs(h);
     }
     for (int i = 0; i < p.m; ++i) {
       g[j] += (L)p.A[i * p.n + j] * lam[i], mag[j] += std::fabs((L)p.A[i * p.n + j] * lam[i]);

@@ -203,7 +203,8 @@ MPC3_API int mpc3_qp_max_rows(void);
 MPC3_API mpc3_status mpc3_qp_create(int num_variables, int num_rows, mpc3_qp **out);
 MPC3_API void mpc3_qp_destroy(mpc3_qp *qp);
 /* Factorises H and stores A (row-major). Forgets the warm start. MPC3_INVALID_DATA if H is not
- * symmetric positive definite or an entry is not finite; the previous problem is then kept. */
+ * symmetric (to 1e3 eps max|H|) positive definite or an entry is not finite; the previous
+ * problem is then kept. The lower triangle of H is the one used. */
 MPC3_API mpc3_status mpc3_qp_setup(mpc3_qp *qp, const double *H, const double *A);
 /* Default 1000; > 0. */
 MPC3_API mpc3_status mpc3_qp_set_max_iterations(mpc3_qp *qp, int max_iterations);

@@ -108,7 +108,8 @@ class DenseQp {
   int max_iterations() const { return solver_.max_iterations(); }
 
   // H: vars x vars symmetric positive definite, A: rows x vars, both row-major. On failure
-  // (sizes, non-finite entries, asymmetry, not positive definite) nothing changes.
+  // (sizes, non-finite entries, asymmetry beyond 1e3 eps max|H|, not positive definite) nothing
+  // changes. The lower triangle of H is the one used.
   Status setup(int vars, int rows, const S* H, const S* A) {
     if (vars < 1 || vars > MaxVars || rows < 0 || rows > MaxRows || !H || (rows > 0 && !A))
       return Status::kInvalidData;

@@ -4,6 +4,7 @@
 #include <mpc3/dense_qp.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "check.hpp"
@@ -178,6 +179,24 @@ void invalid_data_changes_nothing() {
   CHECK(qp.iterations() == 0);
   CHECK_NEAR(x[0], 0.5, 1e-14);
   CHECK_NEAR(x[1], 0.5, 1e-14);
+}
+
+// setup accepts an asymmetry within rounding (1e3 eps max|H|) and solves with the lower triangle:
+// the fuzz input fuzz_dense_qp regression-asymmetric-h (H_01 - H_10 = -2.9e-6 of max|H| = 1.3e8,
+// x_1 = 7e229, x_0 held at 0 by a row) was stationary only for that H. The same shape here at a
+// moderate scale: the row's multiplier absorbs H_01 x_1, which the asymmetry moves by 1e-6.
+void asymmetric_h_uses_the_lower_triangle() {
+  const double H[4] = {1.3e8, 3 - 2.9e-6, 3, 3}, lower[4] = {1.3e8, 3, 3, 3};
+  const double A[2] = {8.7e6, 0}, f[2] = {-4, -2.1}, lo[1] = {-inf}, hi[1] = {1e-6};
+  double x[2], xl[2], lam[1], laml[1];
+  static Qp sym;
+  CHECK(qp.setup(2, 1, H, A) == mpc3::Status::kOptimal);
+  CHECK(sym.setup(2, 1, lower, A) == mpc3::Status::kOptimal);
+  CHECK(qp.solve(f, lo, hi, x, lam) == mpc3::Status::kOptimal);
+  CHECK(sym.solve(f, lo, hi, xl, laml) == mpc3::Status::kOptimal);
+  CHECK(std::memcmp(x, xl, sizeof x) == 0 && lam[0] == laml[0] && lam[0] > 0);
+  // column 0 is stationary with H_10 (the upper triangle's H_01 would leave 2e-6)
+  CHECK(std::fabs(lower[0] * x[0] + lower[2] * x[1] + f[0] + A[0] * lam[0]) <= 1e-14);
 }
 
 void redundant_equalities() {
@@ -357,6 +376,7 @@ int main() {
   warm_start_gives_cold_solution();
   iteration_cap_and_cold_reset();
   invalid_data_changes_nothing();
+  asymmetric_h_uses_the_lower_triangle();
   redundant_equalities();
   fuzz_overflowing_row_norms();
   fuzz_underflowing_bound();
