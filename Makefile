@@ -207,9 +207,9 @@ lint: system
 # A property failure or sanitizer finding fails the target.
 FUZZERS       := fuzz_dense_qp fuzz_controller fuzz_scale_factor fuzz_capi
 FUZZ_SMOKE_RUNS_fuzz_dense_qp     := 40000
-FUZZ_SMOKE_RUNS_fuzz_controller   := 3000
+FUZZ_SMOKE_RUNS_fuzz_controller   := 6000
 FUZZ_SMOKE_RUNS_fuzz_scale_factor := 50000
-FUZZ_SMOKE_RUNS_fuzz_capi         := 5000
+FUZZ_SMOKE_RUNS_fuzz_capi         := 10000
 FUZZ_SMOKE    := $(addprefix fuzz-smoke-,$(FUZZERS))
 FUZZ_SECONDS  ?= 600
 FUZZ_JOBS     ?= 1

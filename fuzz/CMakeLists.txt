@@ -5,10 +5,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "the fuzzers need clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
+set(coverage_ignore -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignore.txt)
 set(MPC3_FUZZ_FLAGS -g -O2 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
-                    -fno-sanitize-recover=all)
+                    -fno-sanitize-recover=all ${coverage_ignore})
 set(MPC3_FUZZ_COMPILE_ONLY -g -O2 -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
-                           -fno-sanitize-recover=all)
+                           -fno-sanitize-recover=all ${coverage_ignore})
 
 function(mpc3_fuzzer name)
   add_executable(${name} ${name}.cpp ${ARGN})

@@ -70,7 +70,7 @@ double hard_excess(const mpc3::Controller<N, Q, double, K>& c, const typename mp
                    double zmax) {
   const auto& o = c.options();
   const auto& p = c.plan();
-  const mpc3::ChebyshevOperators<N, double> ops;
+  static const mpc3::ChebyshevOperators<N, double> ops;
   const double h = o.horizon / 2, eps = std::numeric_limits<double>::epsilon();
   const double floor = 1e6 * std::ldexp(std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(zmax)) *
                        (1 + 1 / (h * h) + 1 / h + (o.control_period > 0 ? 1 / o.control_period : 0));
