@@ -7,7 +7,8 @@
 //  * every status is one of mpc3_status;
 //  * a call that returns MPC3_INVALID_DATA, MPC3_NULL_ARGUMENT or MPC3_UNSUPPORTED_SIZE changed
 //    nothing: a twin controller that sees only the calls that succeeded steps bitwise the same;
-//  * MPC3_OPTIMAL steps write finite controls.
+//  * MPC3_OPTIMAL steps write finite controls;
+//  * a step through the step block (mpc3_controller_io) is bitwise the pointer API's step and plan.
 #include <cstring>
 
 #include "fuzz_support.hpp"
@@ -61,7 +62,8 @@ void options(fuzz::Input& in, mpc3_options& o, Arg* arrays, int q) {
 struct Pair {  // a controller and its twin (which sees only the calls that succeeded)
   mpc3_controller* c = nullptr;
   mpc3_controller* twin = nullptr;
-  int q = 0;
+  int n = 0, q = 0;
+  bool has_block = false;  // mpc3_controller_io was called on c
 };
 
 void step_both(fuzz::Input& in, Pair& p) {
@@ -83,6 +85,41 @@ void step_both(fuzz::Input& in, Pair& p) {
     for (int a = 0; a < p.q; ++a) FUZZ_CHECK(std::isfinite(u[a]), "optimal with a non-finite control");
 }
 
+// The same step through c's step block (mpc3_controller_io, step_io): the twin's pointer step
+// and plan must agree bitwise (status, control, iterations, alpha, slack).
+void step_block(fuzz::Input& in, Pair& p) {
+  static Arg args[4];
+  static const double zeros[8] = {};
+  if (!p.has_block) FUZZ_CHECK(mpc3_controller_step_io(p.c) == MPC3_NULL_ARGUMENT, "step_io without a block");
+  double* io = mpc3_controller_io(p.c);
+  FUZZ_CHECK(io != nullptr, "no step block");
+  p.has_block = true;
+  const double* inputs[4];
+  for (int i = 0; i < 4; ++i) {
+    inputs[i] = args[i].get(in, p.q, i % 2 ? 0.5 : 5);
+    if (!inputs[i]) inputs[i] = zeros;  // the block has no NULL: zeros, as NULL means for vt
+    std::memcpy(io + i * p.q, inputs[i], sizeof(double) * std::size_t(p.q));
+  }
+  const int s = mpc3_controller_step_io(p.c);
+  FUZZ_CHECK(known(s), "step_io: status %d", s);
+  if (unchanged(s)) return;
+  double u[8], alpha[64], slack = 0;
+  int it = -1;
+  const int st = mpc3_controller_step(p.twin, inputs[0], inputs[1], inputs[2], inputs[3], u, &it);
+  const int coefficients = p.q * (p.n + 1);
+  const double* out = io + 4 * p.q;
+  FUZZ_CHECK(s == st, "step_io %d, twin %d", s, st);
+  FUZZ_CHECK(std::memcmp(out, u, sizeof(double) * std::size_t(p.q)) == 0, "step_io's control differs");
+  FUZZ_CHECK(out[p.q + coefficients + 1] == it, "step_io's iterations differ");
+  if (s == MPC3_OPTIMAL) {
+    FUZZ_CHECK(mpc3_controller_plan(p.twin, alpha, &slack) == MPC3_OPTIMAL, "twin's plan");
+    FUZZ_CHECK(std::memcmp(out + p.q, alpha, sizeof(double) * std::size_t(coefficients)) == 0, "step_io's plan differs");
+    FUZZ_CHECK(std::memcmp(out + p.q + coefficients, &slack, sizeof slack) == 0, "step_io's slack differs");
+  } else {
+    for (int i = 0; i <= coefficients; ++i) FUZZ_CHECK(std::isnan(out[p.q + i]), "a failed step_io left a plan");
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -92,7 +129,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int sizes[4][2] = {{3, 3}, {3, 1}, {4, 2}, {0, 3}};  // the last two are not compiled
   Pair p;
   const int* sz = sizes[in.range(0, 3)];
-  p.q = sz[1];
+  p.n = sz[0], p.q = sz[1];
   options(in, o, arrays, p.q);
   int s = mpc3_controller_create(sz[0], sz[1], in.chance(8) ? nullptr : &o, &p.c);
   FUZZ_CHECK(known(s), "create: %d", s);
@@ -105,7 +142,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   mpc3_qp_create(in.range(1, 4), in.range(0, 4), &qp);
   for (int op = 0; op < 12 && !in.empty(); ++op) {
     switch (in.range(0, 7)) {
-      case 0: step_both(in, p); break;
+      case 0:
+        if (in.chance(64)) {
+          step_block(in, p);
+        } else {
+          step_both(in, p);
+        }
+        break;
       case 1: {  // reconfigure both, or neither
         mpc3_options o2;
         options(in, o2, arrays, p.q);

@@ -156,6 +156,18 @@ MPC3_API mpc3_status mpc3_controller_step(mpc3_controller *controller, const dou
  * Before the first successful step, this, evaluate and plan_cost return MPC3_INVALID_DATA. */
 MPC3_API mpc3_status mpc3_controller_plan(const mpc3_controller *controller, double *alpha_out,
                                           double *slack_out);
+/* The same step with its arguments in a block of doubles the controller owns, so that a call
+ * passes one pointer (for language bindings: through cffi or ctypes each argument of a call costs
+ * about as much as a warm step). mpc3_controller_io returns the block, allocating it on the first
+ * call (NULL if out of memory or for a bad handle); it lives as long as the controller and holds
+ * 5q + q(n+1) + 2 doubles, in this order:
+ *   in:  position, velocity, target_position, target_velocity (q each; zero at first)
+ *   out: control (q), alpha (q*(n+1)), slack, iterations (a whole number)
+ * mpc3_controller_step_io steps from the inputs and writes the outputs as mpc3_controller_step
+ * and mpc3_controller_plan do (alpha and slack NaN when the step fails); MPC3_NULL_ARGUMENT if
+ * there is no block yet. */
+MPC3_API double *mpc3_controller_io(mpc3_controller *controller);
+MPC3_API mpc3_status mpc3_controller_step_io(mpc3_controller *controller);
 /* The last plan at time t in [0, horizon] after the step: q entries each, any may be NULL. */
 MPC3_API mpc3_status mpc3_controller_evaluate(const mpc3_controller *controller, double t,
                                               double *position_out, double *velocity_out,

@@ -1,6 +1,8 @@
 // The extern "C" API (mpc3.h): argument checks, dispatch of (n, q) / (P, q) through tables of the
 // compiled sizes, and the dense QP solver at a static capacity.
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #include <new>
 
 #include "capi_impl.hpp"
@@ -115,6 +117,7 @@ struct mpc3_controller {
   unsigned tag;
   MpcBase* impl;
   int n;
+  double* io = nullptr;  // mpc3_controller_io's block, allocated on its first call
 };
 struct mpc3_discrete {
   unsigned tag;
@@ -246,6 +249,7 @@ void mpc3_controller_destroy(mpc3_controller* c) {
   if (!c || !live(c)) return;
   c->tag = kDeadTag;
   delete c->impl;
+  delete[] c->io;
   delete c;
 }
 mpc3_status mpc3_controller_configure(mpc3_controller* c, const mpc3_options* o) {
@@ -266,6 +270,33 @@ mpc3_status mpc3_controller_step(mpc3_controller* c, const double* x, const doub
                                  const double* xt, const double* vt, double* u, int* iterations) {
   MPC3_CHECK_HANDLE(c);
   return step(c->impl, x, v, xt, vt, u, iterations);
+}
+double* mpc3_controller_io(mpc3_controller* c) {
+  if (!c || !live(c)) return nullptr;
+  if (!c->io) {
+    const int q = c->impl->q(), size = 5 * q + q * (c->n + 1) + 2;
+    c->io = new (std::nothrow) double[std::size_t(size)]();
+  }
+  return c->io;
+}
+mpc3_status mpc3_controller_step_io(mpc3_controller* c) {
+  MPC3_CHECK_HANDLE(c);
+  if (!c->io) return MPC3_NULL_ARGUMENT;
+  const int q = c->impl->q(), coefficients = q * (c->n + 1);
+  const double* const x = c->io;  // the block's layout, mpc3.h
+  const double* const v = x + q;
+  const double* const xt = v + q;
+  const double* const vt = xt + q;
+  double* const u = c->io + 4 * std::ptrdiff_t(q);
+  double* const alpha = u + q;
+  double* const slack = alpha + coefficients;  // then the iterations
+  int iterations = 0;
+  mpc3_status s = step(c->impl, x, v, xt, vt, u, &iterations);
+  slack[1] = iterations;
+  if (s == MPC3_OPTIMAL) s = c->impl->plan(alpha, slack);
+  if (s != MPC3_OPTIMAL)
+    for (int i = 0; i <= coefficients; ++i) alpha[i] = std::numeric_limits<double>::quiet_NaN();
+  return s;
 }
 mpc3_status mpc3_controller_plan(const mpc3_controller* c, double* alpha, double* slack) {
   MPC3_CHECK_HANDLE(c);

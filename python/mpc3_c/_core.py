@@ -118,6 +118,25 @@ class _StepBuffers:
         self.iterations = ffi.new("int *")
 
 
+class _StepBlock:
+    """The controller's step block (mpc3_controller_io): the state and target in, the control,
+    plan, slack and iterations out, as numpy views onto memory the C controller owns, so that a
+    step is one cffi call with one argument (each argument costs about as much as a warm step).
+    The views are valid while the handle is: read them only after _Handle._h()."""
+
+    def __init__(self, ffi: Any, lib: Any, handle: Any, q: int, nodes: int) -> None:
+        block = lib.mpc3_controller_io(handle)
+        if block == ffi.NULL:
+            raise MemoryError("Controller: the library could not allocate its step block")
+        size = 5 * q + q * nodes + 2
+        values = np.frombuffer(ffi.buffer(block, 8 * size), dtype=np.float64)
+        self.inputs = values[: 4 * q].reshape(4, q)  # position, velocity, target position, velocity
+        self.control = values[4 * q : 5 * q]
+        self.alpha = values[5 * q : 5 * q + q * nodes].reshape(q, nodes)
+        self.tail = values[5 * q + q * nodes :]  # slack, iterations
+        self.target_velocity_zero = True  # inputs[3] holds zeros
+
+
 class _KeepOutBuffers:
     """The keep-out arguments of a step (poses, chaser attitude, paths), allocated once by
     set_keepout with their C pointers, and filled per step without new arrays when they are
@@ -444,7 +463,11 @@ class Controller(_Mpc):
         super().__init__(n, q, options, kwargs)
         self._keepout_obstacles = 0  # obstacles set by set_keepout (while enabled)
         self._keepout_io: Optional[_KeepOutBuffers] = None
-        self._c_step_keepout = _ffi.lib().mpc3_controller_step_keepout
+        ffi, lib = _ffi.load()
+        self._block = _StepBlock(ffi, lib, self._h(), q, n + 1)
+        self._c_step_io = lib.mpc3_controller_step_io
+        self._c_step_keepout = lib.mpc3_controller_step_keepout
+        self._state_shape = (q,)
 
     @property
     def n(self) -> int:
@@ -504,8 +527,7 @@ class Controller(_Mpc):
         nodes, shape (n+1, 3), row k at :attr:`node_times` [k] after this step (e.g. another
         vehicle's plan)."""
         if obstacle_poses is None and chaser_attitude is None and obstacle_paths is None:
-            result = self._step(position, velocity, target_position, target_velocity)
-            return StepResult(*result, 0, 0, *self._source(result[0]))
+            return self._step_block(position, velocity, target_position, target_velocity)
         ko = self._keepout_io
         if ko is None or ko.count != self._keepout_obstacles:  # keep-out set disabled, or never
             ko = self._keepout_io = _KeepOutBuffers(_ffi.load()[0], self._keepout_obstacles, self._size + 1)
@@ -529,6 +551,50 @@ class Controller(_Mpc):
             *result, int(info.keepout_rows), int(info.keepout_dropped),
             _CONTROL_SOURCES[int(info.control_source)], int(info.plan_age),
         )
+
+    def _step_block(self, position: Any, velocity: Any, target_position: Any,
+                    target_velocity: Any) -> StepResult:
+        """step without keep-out, through the step block. This is the path a control loop runs
+        every period, so it is written for speed: a float64 array of shape (q,) is copied as it
+        is, and its values are left to the library's finiteness check (on a refusal the full
+        checks name the argument); anything else goes through the full checks first."""
+        handle = self._h()
+        block = self._block
+        rows, shape = block.inputs, self._state_shape
+        if type(position) is np.ndarray and position.dtype is _F64 and position.shape == shape:
+            rows[0] = position
+        else:
+            rows[0] = state_vector(position, "position", self._q)
+        if type(velocity) is np.ndarray and velocity.dtype is _F64 and velocity.shape == shape:
+            rows[1] = velocity
+        else:
+            rows[1] = state_vector(velocity, "velocity", self._q)
+        if type(target_position) is np.ndarray and target_position.dtype is _F64 and target_position.shape == shape:
+            rows[2] = target_position
+        else:
+            rows[2] = state_vector(target_position, "target_position", self._q)
+        if target_velocity is None:
+            if not block.target_velocity_zero:
+                rows[3] = 0.0
+                block.target_velocity_zero = True
+        else:
+            block.target_velocity_zero = False
+            if type(target_velocity) is np.ndarray and target_velocity.dtype is _F64 and target_velocity.shape == shape:
+                rows[3] = target_velocity
+            else:
+                rows[3] = state_vector(target_velocity, "target_velocity", self._q)
+        code = self._c_step_io(handle)
+        if code == 0:  # MPC3_OPTIMAL
+            self._has_plan = True
+            slack, iterations = block.tail.tolist()
+            # tuple.__new__ skips the NamedTuple's argument handling (a third of its cost here)
+            return tuple.__new__(StepResult, (Status.OPTIMAL, block.control.copy(), int(iterations),
+                                              block.alpha.copy(), slack, 0, 0, "plan", 0))
+        if code == Status.INVALID_DATA:  # raises, naming the argument, if the state is at fault
+            self._states(position, velocity, target_position, target_velocity)
+        status = check_call(code, "Controller.step")
+        return StepResult(status, block.control.copy(), int(block.tail[1]), block.alpha.copy(),
+                          math.nan, 0, 0, *self._source(status))
 
     def _source(self, status: Status) -> Tuple[str, int]:
         """Where the last step's control came from, and the plan's age (asked only on failure)."""

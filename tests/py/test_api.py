@@ -384,9 +384,47 @@ def test_lists_ints_and_strided_views_work(ctl):
                Controller(N, Q, **OPTS).step(np.ones(Q), np.zeros(Q), np.zeros(Q)))
 
 
-def test_target_velocity_defaults_to_zero(ctl):
-    other = Controller(N, Q, **OPTS)
-    _same_step(ctl.step(*_state()), other.step(*_state(), target_velocity=np.zeros(Q)))
+def test_step_block_matches_the_pointer_api_bitwise():
+    """Controller.step goes through the step block (mpc3_controller_step_io). The same loop
+    through mpc3_controller_step and mpc3_controller_plan on a twin gives bitwise the same
+    results: states from 1e-3 to 1e3, a target velocity given and then left out (the block must
+    zero it again), lists, and a step that fails against impossible hard limits."""
+    ffi, lib = _ffi.load()
+    opts = dict(OPTS, velocity_weight=1.0)  # so that the target velocity matters
+    block, twin = Controller(N, Q, **opts), Controller(N, Q, **opts)
+    h = twin._h()
+    u, it = ffi.new("double[]", Q), ffi.new("int *")
+    alpha, slack = ffi.new("double[]", Q * (N + 1)), ffi.new("double *")
+    impossible = dict(u_min=-1e-3, u_max=1e-3, v_min=-1e-2, v_max=1e-2, u_softness=0.0, v_softness=0.0)
+    rng = np.random.default_rng(5)
+    failed = []
+    for k in range(40):
+        if k in (20, 22):
+            for c in (block, twin):
+                c.configure(**(impossible if k == 20 else opts))
+        p, t = rng.normal(size=Q) * 10 ** rng.uniform(-3, 3), rng.normal(size=Q)
+        v = np.full(Q, 1.0) if k == 20 else rng.normal(size=Q) * 0.1
+        tv = rng.normal(size=Q) * 0.01 if k % 3 == 0 else None
+        r = block.step(list(p) if k % 5 == 0 else p, v, t, tv)
+        args = [ffi.from_buffer("double[]", a) for a in (p, v, t)]
+        code = lib.mpc3_controller_step(h, *args, ffi.NULL if tv is None else ffi.from_buffer("double[]", tv), u, it)
+        assert r.status == Status(code) and r.iterations == it[0]
+        np.testing.assert_array_equal(r.control, np.frombuffer(ffi.buffer(u), dtype=np.float64))
+        if code == lib.MPC3_OPTIMAL:
+            assert lib.mpc3_controller_plan(h, alpha, slack) == lib.MPC3_OPTIMAL
+            np.testing.assert_array_equal(r.alpha.ravel(), np.frombuffer(ffi.buffer(alpha), dtype=np.float64))
+            assert r.slack == slack[0] and r.source == "plan"
+        else:
+            failed.append(k)
+            assert np.isnan(r.alpha).all() and math.isnan(r.slack) and r.source == "zero"
+    assert 20 in failed and set(failed) <= {20, 21}
+
+
+def test_target_velocity_defaults_to_zero():
+    a, b, c = (Controller(N, Q, **OPTS, velocity_weight=1.0) for _ in range(3))
+    _same_step(a.step(*_state()), b.step(*_state(), target_velocity=np.zeros(Q)))
+    moving = c.step(*_state(), target_velocity=np.full(Q, 0.1))
+    assert not np.array_equal(moving.control, a.step(*_state()).control)  # it matters
 
 
 def test_scalar_state_for_a_single_axis():

@@ -194,6 +194,9 @@ def test_c_null_pointers_are_refused_and_change_nothing():
     assert lib.mpc3_controller_plan_cost(c, N) == lib.MPC3_NULL_ARGUMENT
     assert lib.mpc3_controller_step_info(c, N) == lib.MPC3_NULL_ARGUMENT
     assert lib.mpc3_controller_step_info(N, info) == lib.MPC3_NULL_ARGUMENT
+    assert lib.mpc3_controller_io(N) == N
+    assert lib.mpc3_controller_step_io(N) == lib.MPC3_NULL_ARGUMENT
+    assert lib.mpc3_controller_step_io(c) == lib.MPC3_NULL_ARGUMENT  # no step block yet
     assert lib.mpc3_controller_qp(c, N, z, z, N, N, N, N, N, N, N) == lib.MPC3_NULL_ARGUMENT
     assert lib.mpc3_controller_num_variables(N) == 0 and lib.mpc3_controller_num_rows(N) == 0
     lib.mpc3_controller_reset(N)
@@ -238,6 +241,8 @@ def test_c_foreign_handles_are_refused():
     assert list(u) == [7.0] * q  # no control written
     assert lib.mpc3_controller_configure(as_ctl, opts) == lib.MPC3_INVALID_DATA
     assert lib.mpc3_controller_num_variables(as_ctl) == 0
+    assert lib.mpc3_controller_io(as_ctl) == ffi.NULL
+    assert lib.mpc3_controller_step_io(as_ctl) == lib.MPC3_INVALID_DATA
     assert lib.mpc3_discrete_step(as_disc, x, z, z, ffi.NULL, u, ffi.NULL) == lib.MPC3_INVALID_DATA
     lib.mpc3_controller_reset(as_ctl)
     lib.mpc3_qp_destroy(as_qp)  # refused: not a QP
