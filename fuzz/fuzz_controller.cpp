@@ -39,6 +39,7 @@ mpc3::Options<Q> options(fuzz::Input& in) {
     if (in.chance(4)) o.v_softness(a) = -1;
   }
   o.slack_weight = in.chance(16) ? in.real(-6, 12) : 1e4;
+  o.slack_linear_weight = in.chance(64) ? (in.chance(16) ? in.real(-6, 12, true) : 10 * in.unit()) : 0;
   o.quadrature = static_cast<mpc3::Quadrature>(in.chance(4) ? 2 : in.range(0, 1));
   o.units = static_cast<mpc3::Units>(in.range(0, 1));
   o.constraint_points = static_cast<mpc3::ConstraintPoints>(in.range(0, 1));
@@ -104,9 +105,10 @@ void confirm_infeasible(const mpc3::Controller<N, Q, double, K>& c, const Eigen:
                         const Eigen::Matrix<double, Q, 1>& v, const Eigen::Matrix<double, Q, 1>& xt,
                         const Eigen::Matrix<double, Q, 1>& vt) {
   using C = mpc3::Controller<N, Q, double, K>;
-  constexpr int nv = C::kVariables, nr = C::kRows;
-  static double A[nr * nv], lo[nr], hi[nr], G[2 * nr * nv], glo[2 * nr], ghi[2 * nr];
+  constexpr int nv = C::kVariables, max_rows = C::kMaxRows;
+  static double A[max_rows * nv], lo[max_rows], hi[max_rows], G[2 * max_rows * nv], glo[2 * max_rows], ghi[2 * max_rows];
   c.assemble(x, v, xt, vt, nullptr, nullptr, A, lo, hi, nullptr);
+  const int nr = c.rows();
   // the two sides of a soft row differ in the slack column: lower side A_g x + s eps >= lo
   int m = 0;
   double scale = 1;
@@ -119,7 +121,7 @@ void confirm_infeasible(const mpc3::Controller<N, Q, double, K>& c, const Eigen:
     for (double b : {lo[i], hi[i]})
       if (std::isfinite(b)) scale = std::fmax(scale, std::fabs(b));
   }
-  const long double t = fuzz::least_violation<nv, 2 * nr>(nv, m, G, glo, ghi, 1e6L * scale);
+  const long double t = fuzz::least_violation<nv, 2 * max_rows>(nv, m, G, glo, ghi, 1e6L * scale);
   FUZZ_CHECK(!(t < -1e-7L * scale), "reported infeasible, but the rows hold with margin %.3Lg", -t);
 }
 

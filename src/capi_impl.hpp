@@ -65,6 +65,7 @@ bool to_options(const mpc3_options& c, Options<Q, double>& o) {
   copy(c.u_softness, o.u_softness);
   copy(c.v_softness, o.v_softness);
   o.slack_weight = c.slack_weight;
+  o.slack_linear_weight = c.slack_linear_weight;
   if (c.quadrature < 0 || c.quadrature > 1 || c.units < 0 || c.units > 1 ||
       c.constraint_points < 0 || c.constraint_points > 1)
     return false;
@@ -241,7 +242,7 @@ struct ControllerImpl final : MpcBase {
 
   int q() const override { return Q; }
   int variables() const override { return Controller<N, Q>::kVariables; }
-  int rows() const override { return Controller<N, Q>::kRows; }
+  int rows() const override { return c.rows(); }
   mpc3_status configure(const mpc3_options& co) override {
     Options<Q, double> o;
     if (!to_options<Q>(co, o)) return MPC3_INVALID_DATA;
@@ -291,7 +292,7 @@ struct DiscreteImpl final : MpcBase {
   DiscreteMpc<P, Q, double> m;
   int q() const override { return Q; }
   int variables() const override { return DiscreteMpc<P, Q>::kVariables; }
-  int rows() const override { return DiscreteMpc<P, Q>::kRows; }
+  int rows() const override { return m.rows(); }
   mpc3_status configure(const mpc3_options& co) override {
     Options<Q, double> o;
     if (!to_options<Q>(co, o)) return MPC3_INVALID_DATA;

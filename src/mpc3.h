@@ -94,6 +94,10 @@ typedef struct mpc3_options {
   int applied_control;            /* MPC3_APPLIED_*, controller only */
   int fallback;                   /* MPC3_FALLBACK_*, controller only (added after 0.1.0: the
                                      struct grew by one int at its end) */
+  double slack_linear_weight;     /* mu >= 0: the exact penalty mu s beside slack_weight's, with
+                                     a row s >= 0 (num_rows + 1); a soft limit then holds where
+                                     it can be met at a marginal cost below mu. Default 0 (added
+                                     after 0.1.0, at the end) */
 } mpc3_options;
 
 /* Fills the defaults above; horizon = 1. Option arrays are copied by create/configure: they need
@@ -174,7 +178,8 @@ MPC3_API mpc3_status mpc3_controller_evaluate(const mpc3_controller *controller,
                                               double *control_out);
 /* The cost integral of the last plan (without the slack penalty), in the configured units. */
 MPC3_API mpc3_status mpc3_controller_plan_cost(const mpc3_controller *controller, double *cost_out);
-/* Sizes of the assembled QP: variables q(n+1)+1, two-sided rows. */
+/* Sizes of the assembled QP: variables q(n+1)+1, two-sided rows (q(2n+4), plus the slack row
+ * s >= 0 with slack_linear_weight > 0, last). */
 MPC3_API int mpc3_controller_num_variables(const mpc3_controller *controller);
 MPC3_API int mpc3_controller_num_rows(const mpc3_controller *controller);
 /* The QP the next step would solve for this state and target, in variable order

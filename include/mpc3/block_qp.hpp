@@ -12,6 +12,11 @@
 // combination sum_a g_a b_ak of the rows b_ak of a per-axis basis fixed at configure time (the
 // positions at the nodes), so a row costs 3 NB multiplications to set up per step. They are
 // stored after the RB Q block rows; rows() counts only those in use.
+//
+// The slack row (exact penalty, set_slack_penalty(mu > 0)): the cost gains mu s beside rho/2 s^2,
+// and a row s >= 0 keeps that linear term from rewarding a negative slack. It is a row of the
+// ordinary kind with no coefficients on the axes and softness 1, lower bound 0: row RB Q, before
+// the coupled rows. With it a soft limit holds whenever it can be met at a marginal cost below mu.
 #pragma once
 
 #include <Eigen/Core>
@@ -46,7 +51,8 @@ class BlockRows {
   using Scalar = S;
   static constexpr int kMaxVars = NB * Q + 1;
   static constexpr int kBlockRows = RB * Q;
-  static constexpr int kMaxRows = RB * Q + K;
+  static constexpr int kSlackRow = RB * Q;  // when there is one
+  static constexpr int kMaxRows = RB * Q + 1 + K;
   static constexpr int kSlack = NB * Q;
   static constexpr int kCoupledVars = K > 0 ? 3 * NB : 1;  // the first three axes' variables
   using Block = Eigen::Matrix<S, RB, NB, kRowMajor<NB>>;
@@ -54,7 +60,9 @@ class BlockRows {
   using Coupled = Eigen::Matrix<S, kCoupledVars, 1>;
   using CoupledSeg = Eigen::Map<const Coupled>;
 
-  int rows() const { return kBlockRows + num_coupled_; }
+  int rows() const { return first_coupled_ + num_coupled_; }
+  bool has_slack_row() const { return first_coupled_ > kBlockRows; }
+  bool is_slack_row(int i) const { return i == kSlackRow && has_slack_row(); }
   int vars() const { return kMaxVars; }
 
   bool sides_differ(int i) const { return soft(i) != 0; }
@@ -64,8 +72,9 @@ class BlockRows {
     for (int a = 0; a < Q; ++a)
       Eigen::Map<Eigen::Matrix<S, RB, 1>>(out + a * RB) =
           g_[a].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
+    if (has_slack_row()) out[kSlackRow] = 0;  // all of it is the slack's part
     if constexpr (K > 0)
-      for (int j = 0; j < num_coupled_; ++j) out[kBlockRows + j] = coupled_[j].dot(CoupledSeg(u));
+      for (int j = 0; j < num_coupled_; ++j) out[first_coupled_ + j] = coupled_[j].dot(CoupledSeg(u));
   }
 
   // Bounds on sum_j |e_ij u_j| from |G_r|_2 <= 1 (|G_r|_1 <= sqrt(NB)): the rounding scale.
@@ -76,19 +85,21 @@ class BlockRows {
       big[a] = Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB).cwiseAbs().maxCoeff();
     const S root = std::sqrt(S(NB));
     for (int a = 0; a < Q; ++a)
-      for (int r = 0; r < RB; ++r) out[a * RB + r] = root * big[a] + std::fabs(soft_[a](r)) * slack;
+      for (int r = 0; r < RB; ++r) out[a * RB + r] = root * big[a] + std::fabs(soft_[a * RB + r]) * slack;
+    if (has_slack_row()) out[kSlackRow] = slack;
     if constexpr (K > 0) {
       const S b3 = std::fmax(big[0], std::fmax(big[1], big[2])), root3 = std::sqrt(S(3 * NB));
       for (int j = 0; j < num_coupled_; ++j)
-        out[kBlockRows + j] = root3 * b3 + std::fabs(coupled_soft_[j]) * slack;
+        out[first_coupled_ + j] = root3 * b3 + std::fabs(soft_[first_coupled_ + j]) * slack;
     }
   }
 
   S product_accurate(int i, const S* u) const {
     CompensatedDot<S> s;
-    if constexpr (K > 0) {
-      if (i >= kBlockRows) {
-        for (int j = 0; j < kCoupledVars; ++j) s.add(coupled_[i - kBlockRows](j), u[j]);
+    if (i >= kBlockRows) {
+      if (K == 0 || is_slack_row(i)) return 0;
+      if constexpr (K > 0) {
+        for (int j = 0; j < kCoupledVars; ++j) s.add(coupled_[i - first_coupled_](j), u[j]);
         return s.value();
       }
     }
@@ -97,40 +108,49 @@ class BlockRows {
     return s.value();
   }
   S dot(int i, int side, const S* u) const {
-    if constexpr (K > 0) {
-      if (i >= kBlockRows) {
-        const S g = coupled_[i - kBlockRows].dot(CoupledSeg(u));
-        return (side < 0 ? -g : g) - coupled_soft_[i - kBlockRows] * u[kSlack];
+    if (i >= kBlockRows) {
+      if (K == 0 || is_slack_row(i)) return -u[kSlack];
+      if constexpr (K > 0) {
+        const S g = coupled_[i - first_coupled_].dot(CoupledSeg(u));
+        return (side < 0 ? -g : g) - soft_[i] * u[kSlack];
       }
     }
     const int a = i / RB, r = i % RB;
     const S g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
-    return (side < 0 ? -g : g) - soft_[a](r) * u[kSlack];
+    return (side < 0 ? -g : g) - soft_[i] * u[kSlack];
   }
   void axpy(int i, int side, S c, S* u) const {
     const S cs = side < 0 ? -c : c;
-    if constexpr (K > 0) {
-      if (i >= kBlockRows) {
-        Eigen::Map<Coupled>(u) += cs * coupled_[i - kBlockRows];
-        u[kSlack] -= c * coupled_soft_[i - kBlockRows];
+    if (i >= kBlockRows) {
+      if (K == 0 || is_slack_row(i)) {
+        u[kSlack] -= c;
+        return;
+      }
+      if constexpr (K > 0) {
+        Eigen::Map<Coupled>(u) += cs * coupled_[i - first_coupled_];
+        u[kSlack] -= c * soft_[i];
         return;
       }
     }
     const int a = i / RB, r = i % RB;
     Eigen::Map<Eigen::Matrix<S, NB, 1>>(u + a * NB) += cs * g_[a].row(r).transpose();
-    u[kSlack] -= c * soft_[a](r);
+    u[kSlack] -= c * soft_[i];
   }
   S inner(int i, int si, int j, int sj) const {
     S s = soft(i) * soft(j), g = 0;
+    const bool ci = i >= kBlockRows, cj = j >= kBlockRows;
+    if (ci || cj) {
+      // the slack row's only coefficient is the slack's (for K = 0 it is the only such row)
+      if (K == 0 || is_slack_row(i) || is_slack_row(j)) return s;
+    }
     if constexpr (K > 0) {
-      const bool ci = i >= kBlockRows, cj = j >= kBlockRows;
       if (ci && cj) {
-        g = coupled_[i - kBlockRows].dot(coupled_[j - kBlockRows]);
+        g = coupled_[i - first_coupled_].dot(coupled_[j - first_coupled_]);
       } else if (ci || cj) {
         const int b = ci ? j : i, c = ci ? i : j;  // block row b, coupled row c
         const int a = b / RB;
         if (a < 3)
-          g = g_[a].row(b % RB).dot(coupled_[c - kBlockRows].template segment<NB>(a * NB).transpose());
+          g = g_[a].row(b % RB).dot(coupled_[c - first_coupled_].template segment<NB>(a * NB).transpose());
       }
       if (ci || cj) return s + (si * sj < 0 ? -g : g);
     }
@@ -138,18 +158,14 @@ class BlockRows {
     return s + (si * sj < 0 ? -g : g);
   }
 
-  S soft(int i) const {
-    if constexpr (K > 0)
-      if (i >= kBlockRows) return coupled_soft_[i - kBlockRows];
-    return soft_[i / RB](i % RB);
-  }
+  S soft(int i) const { return soft_[i]; }
 
   Block g_[Q];
-  Eigen::Matrix<S, RB, 1> soft_[Q];
+  S soft_[kMaxRows];  // every row's softness / sqrt(rho), normalised: block, slack (1), coupled
   static constexpr int kStore = K > 0 ? K : 1;  // no zero-length arrays
   Coupled coupled_[kStore];
-  S coupled_soft_[kStore];
   int num_coupled_ = 0;
+  int first_coupled_ = kBlockRows;  // kBlockRows + 1 with the slack row
 };
 
 template <int NB, int RB, int Q, typename S, int K = 0>
@@ -159,7 +175,7 @@ class BlockQp {
   using Axis = AxisProblem<NB, RB>;
   static constexpr int kVars = NB * Q + 1;
   static constexpr int kBlockRows = RB * Q;
-  static constexpr int kRows = RB * Q + K;
+  static constexpr int kRows = RB * Q + 1 + K;  // with the slack row
   using RowMatrix = Eigen::Matrix<double, RB, NB, kRowMajor<NB>>;
   using Basis = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>;
   using Coeffs = Eigen::Matrix<S, NB, 1>;
@@ -189,7 +205,7 @@ class BlockQp {
       soft(r) *= scale(r);
     }
     rows_.g_[a] = g.template cast<S>();
-    rows_.soft_[a] = soft.template cast<S>();
+    for (int r = 0; r < RB; ++r) rows_.soft_[a * RB + r] = S(soft(r));
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> rinv_t = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>::Identity();
     for (int k = 0; k < NB; ++k) {  // columns of L^-T
       Eigen::Matrix<double, NB, 1> e = rinv_t.col(k);
@@ -229,9 +245,23 @@ class BlockQp {
       const double hi_r = std::isfinite(hi(r)) ? std::fabs(hi(r)) : 0.0;
       limit_[a * RB + r] = S(std::fmax(lo_r, hi_r) * scale(r));
     }
+    set_slack_row_size();
   }
 
   int num_coupled() const { return rows_.num_coupled_; }
+
+  // The exact penalty: mu s in the cost beside rho/2 s^2 (set_axis's rho), with the row s >= 0;
+  // mu = 0 removes both. Changes the rows: forgets the warm start.
+  void set_slack_penalty(double mu) {
+    rows_.num_coupled_ = 0;
+    rows_.first_coupled_ = kBlockRows + (mu > 0 ? 1 : 0);
+    slack_linear_ = S(mu) / sqrt_rho_;  // in w_s = sqrt(rho) s
+    rows_.soft_[Rows::kSlackRow] = 1;
+    b_lo_[Rows::kSlackRow] = 0;
+    b_hi_[Rows::kSlackRow] = std::numeric_limits<S>::infinity();
+    set_slack_row_size();
+    solver_.reset();
+  }
 
   // After scaling: a nonzero bound that fell below the smallest normal number.
   bool bounds_underflow() const {
@@ -243,7 +273,7 @@ class BlockQp {
 
   // Withdraw every coupled row (and drop them from the warm start).
   void clear_coupled() {
-    if constexpr (K > 0) solver_.drop_rows_from(kBlockRows);
+    if constexpr (K > 0) solver_.drop_rows_from(rows_.first_coupled_);
     rows_.num_coupled_ = 0;
   }
 
@@ -259,9 +289,9 @@ class BlockQp {
     const S n = std::sqrt(c.squaredNorm() + soft * soft);
     if (!(n > 0)) return false;
     rows_.coupled_[j] = c / n;
-    rows_.coupled_soft_[j] = soft / n;
+    rows_.soft_[rows_.first_coupled_ + j] = soft / n;
     coupled_lo_[j] = lo / n;
-    limit_[kBlockRows + j] = std::fabs(lo / n);
+    limit_[rows_.first_coupled_ + j] = std::fabs(lo / n);
     ++rows_.num_coupled_;
     return true;
   }
@@ -306,11 +336,11 @@ class BlockQp {
         Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[a] * down + shift;
       }
     }
-    v_[Rows::kSlack] = 0;
+    v_[Rows::kSlack] = slack_linear_ * down;  // the slack row's bounds (0, inf) need no scaling
     if constexpr (K > 0)
       for (int j = 0; j < rows_.num_coupled_; ++j) {
-        b_lo_[kBlockRows + j] = coupled_lo_[j] * down;
-        b_hi_[kBlockRows + j] = std::numeric_limits<S>::infinity();
+        b_lo_[rows_.first_coupled_ + j] = coupled_lo_[j] * down;
+        b_hi_[rows_.first_coupled_ + j] = std::numeric_limits<S>::infinity();
       }
     if (e != 0 && bounds_underflow()) {  // scaled bounds that vanish are another problem
       solver_.reset();
@@ -332,18 +362,31 @@ class BlockQp {
   }
 
  private:
+  // The slack row's size for its tolerance (its bound, 0, has none): the largest w_s that a soft
+  // row's limit is worth, limit_r / soft_r. A w_s within its tolerance below 0 tightens soft
+  // rows by a negligible part of their limits; a tolerance of the rounding of 0 alone could not
+  // be met, since w_s comes out of solves with the soft rows (1e-35, not 0).
+  void set_slack_row_size() {
+    S size = 0;
+    for (int a = 0; a < Q; ++a)
+      for (int r = 0; r < RB; ++r)
+        if (rows_.soft_[a * RB + r] > 0) size = std::fmax(size, limit_[a * RB + r] / rows_.soft_[a * RB + r]);
+    limit_[Rows::kSlackRow] = size;
+  }
+
   Rows rows_;
   Eigen::Matrix<S, NB, NB, Eigen::RowMajor> rinv_t_[Q];
   Eigen::Matrix<S, NB, 3> vz_[Q];
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
   Eigen::Matrix<S, RB, 1> row_scale_[Q];  // 1 / each row's norm before normalising (set_bounds)
-  S v_[kVars];                   // L^-1 F z per axis, then the slack's 0
+  S v_[kVars];                   // L^-1 F z per axis, then the slack's linear term
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
   S limit_[kRows];  // each row's size for its tolerance: |limit| normalised like its bounds
                     // (not v_max - v0), a coupled row's |bound|
   Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;
+  S slack_linear_ = 0;  // mu / sqrt(rho): the exact penalty in w_s
   ActiveSetSolver<Rows> solver_;
 };
 

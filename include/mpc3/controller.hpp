@@ -54,7 +54,8 @@ class Controller {
   static constexpr int kCoeffs = N + 1;
   static constexpr int kRowsPerAxis = Transcription::kRowsPerAxis;
   static constexpr int kVariables = kCoeffs * Q + 1;
-  static constexpr int kRows = kRowsPerAxis * Q;
+  static constexpr int kRows = kRowsPerAxis * Q;  // the limits' rows
+  static constexpr int kMaxRows = kRows + 1;       // and the slack row (slack_linear_weight > 0)
   static constexpr int kMaxKeepOutRows = K;
   // Obstacles whose scale-factor LPs start warm from their last basis (the rest start cold): as
   // many as K rows serve at one row per node.
@@ -76,6 +77,7 @@ class Controller {
       if (!Qp::axis_ok(axes[a])) return Status::kInvalidData;
     const typename Transcription::Ops ops;  // positions at the nodes: the keep-out rows' basis
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
+    qp_.set_slack_penalty(double(o.slack_linear_weight));
     if constexpr (K > 0) nodes_ = ops.nodes.template cast<Scalar>();
     const double h = double(o.horizon) / 2, ts = double(o.control_period);
     const Eigen::Matrix<double, 1, kCoeffs> applied =
@@ -200,6 +202,9 @@ class Controller {
     return Scalar(c);
   }
 
+  // Rows of the QP (assemble): kRows, and the slack row with an exact penalty.
+  int rows() const { return kRows + (options_.slack_linear_weight > 0 ? 1 : 0); }
+
   // The QP the next step would solve for this state (dense, in double, for inspection and tests).
   void assemble(const Axes& position, const Axes& velocity, const Axes& target_position,
                 const Axes& target_velocity, double* H, double* f, double* A, double* lo,
@@ -210,8 +215,9 @@ class Controller {
     z.row(0) = (position - target_position).transpose().template cast<double>();
     z.row(1) = velocity.transpose().template cast<double>();
     z.row(2) = target_velocity.transpose().template cast<double>();
-    assemble_dense<kCoeffs, kRowsPerAxis, Q>(axes, rows, double(options_.slack_weight), z, H, f, A,
-                                             lo, hi, constant);
+    assemble_dense<kCoeffs, kRowsPerAxis, Q>(axes, rows, double(options_.slack_weight),
+                                             double(options_.slack_linear_weight), z, H, f, A, lo,
+                                             hi, constant);
   }
 
  private:

@@ -40,6 +40,7 @@ class DiscreteMpc {
       if (!Qp::axis_ok(axis(o, a))) return Status::kInvalidData;
     const RowMatrix C = rows(o);
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axis(o, a), C, double(o.slack_weight));
+    qp_.set_slack_penalty(double(o.slack_linear_weight));
     qp_.solver().set_max_iterations(o.max_iterations);
     qp_.solver().reset();
     options_ = o;
@@ -73,6 +74,7 @@ class DiscreteMpc {
   Scalar slack() const { return slack_; }
   bool has_plan() const { return has_plan_; }  // false until a step succeeded
   const Opts& options() const { return options_; }
+  int rows() const { return kRows + (options_.slack_linear_weight > 0 ? 1 : 0); }  // + slack row
 
   // x_i = x0 + i Ts v0 + Ts^2 sum_{j<i} (i - j - 1/2) u_j,  v_i = v0 + Ts sum_{j<i} u_j
   static Axis axis(const Opts& o, int a) {

@@ -139,11 +139,12 @@ struct IccTranscription {
 };
 
 // Writes the dense QP of block_qp.hpp's shape for z (3 x Q), variable order [axis 1, ..., axis Q,
-// slack], rows grouped by axis: H (nv x nv), f (nv), A (nr x nv), lo, hi (nr), constant; row-major,
-// any output may be null. Shared by the controller and the baseline for inspection and tests.
+// slack], rows grouped by axis, then (mu > 0) the slack row s >= 0: H (nv x nv), f (nv), A (nr x
+// nv), lo, hi (nr), constant; row-major, any output may be null. Shared by the controller and the
+// baseline for inspection and tests.
 template <int NB, int RB, int Q, typename Axis, typename RowMatrix, typename Z>
-void assemble_dense(const Axis* axes, const RowMatrix& C, double rho, const Z& z, double* H,
-                    double* f, double* A, double* lo, double* hi, double* constant) {
+void assemble_dense(const Axis* axes, const RowMatrix& C, double rho, double mu, const Z& z,
+                    double* H, double* f, double* A, double* lo, double* hi, double* constant) {
   const int nv = NB * Q + 1, slack = NB * Q;
   if (H) {
     for (int i = 0; i < nv * nv; ++i) H[i] = 0;
@@ -171,7 +172,16 @@ void assemble_dense(const Axis* axes, const RowMatrix& C, double rho, const Z& z
       if (hi) hi[row] = axes[a].hi(r) + axes[a].v0_shift(r) * za(1);
     }
   }
-  if (f) f[slack] = 0;
+  if (f) f[slack] = mu;
+  if (mu > 0) {  // a row of softness 1 without coefficients: its lower side reads s >= 0
+    const int row = RB * Q;
+    if (A) {
+      for (int j = 0; j < nv; ++j) A[row * nv + j] = 0;
+      A[row * nv + slack] = -1;
+    }
+    if (lo) lo[row] = 0;
+    if (hi) hi[row] = std::numeric_limits<double>::infinity();
+  }
   if (constant) *constant = c0;
 }
 

@@ -50,7 +50,11 @@ struct Options {
   Axes v_min = Axes::Constant(-inf()), v_max = Axes::Constant(inf());
   Axes u_softness = Axes::Zero();           // 0: hard
   Axes v_softness = Axes::Zero();
-  Scalar slack_weight = 1e4;                // rho
+  Scalar slack_weight = 1e4;                // rho: rho/2 s^2 in the cost
+  Scalar slack_linear_weight = 0;           // mu: the exact penalty mu s (with s >= 0). A soft
+                                            // limit then holds wherever it can be met at a
+                                            // marginal cost below mu; 0: rho alone, which
+                                            // always leaves a violation of order (cost) / rho
   Quadrature quadrature = Quadrature::kExact;
   Units units = Units::kPhysical;
   ConstraintPoints constraint_points = ConstraintPoints::kNodesAndStart;
@@ -80,6 +84,7 @@ struct Options {
   bool valid() const {
     if (!(std::isfinite(horizon) && horizon > 0)) return false;
     if (!(std::isfinite(slack_weight) && slack_weight > 0) || max_iterations <= 0) return false;
+    if (!(std::isfinite(slack_linear_weight) && slack_linear_weight >= 0)) return false;
     if (!(std::isfinite(control_period) && control_period >= 0 && control_period <= horizon))
       return false;
     for (int a = 0; a < Q; ++a) {

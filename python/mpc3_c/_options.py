@@ -113,6 +113,9 @@ class Options:
     u_softness: PerAxis = 0.0
     v_softness: PerAxis = 0.0
     slack_weight: float = 1e4
+    # the exact penalty mu s beside slack_weight's rho/2 s^2 (with a row s >= 0): a soft limit
+    # then holds wherever it can be met at a marginal cost below mu; 0 = rho alone
+    slack_linear_weight: float = 0.0
     quadrature: str = "exact"
     units: str = "physical"
     constraint_points: str = "nodes_and_start"
@@ -159,6 +162,7 @@ class Options:
                 values[f.name] = f.default if pointer == ffi.NULL else float(pointer[0])
         values["horizon"] = float(raw.horizon)
         values["slack_weight"] = float(raw.slack_weight)
+        values["slack_linear_weight"] = float(raw.slack_linear_weight)
         values["quadrature"] = _enum_name(
             raw.quadrature,
             {lib.MPC3_QUADRATURE_EXACT: "exact", lib.MPC3_QUADRATURE_FEJER: "fejer"},
@@ -262,6 +266,7 @@ def normalized(options: Options, q: Optional[int]) -> _Normalized:
     scalars: Dict[str, Any] = {
         "horizon": as_scalar(o.horizon, "horizon", minimum=0.0, strict_minimum=True),
         "slack_weight": as_scalar(o.slack_weight, "slack_weight", minimum=0.0, strict_minimum=True),
+        "slack_linear_weight": as_scalar(o.slack_linear_weight, "slack_linear_weight", minimum=0.0),
         "quadrature": choice(o.quadrature, "quadrature", QUADRATURES),
         "units": choice(o.units, "units", UNITS),
         "constraint_points": choice(o.constraint_points, "constraint_points", CONSTRAINT_POINTS),
@@ -331,6 +336,7 @@ class COptions:
         s = values.scalars
         raw.horizon = s["horizon"]
         raw.slack_weight = s["slack_weight"]
+        raw.slack_linear_weight = s["slack_linear_weight"]
         raw.quadrature = {
             "exact": lib.MPC3_QUADRATURE_EXACT,
             "fejer": lib.MPC3_QUADRATURE_FEJER,

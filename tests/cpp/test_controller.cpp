@@ -32,7 +32,7 @@ void unconstrained_plan_is_exact(mpc3::Quadrature quad, mpc3::Units units) {
   CHECK(c.configure(o) == mpc3::Status::kOptimal);
   check::Random rng(N * 10 + Q);
   constexpr int nv = mpc3::Controller<N, Q>::kVariables;
-  constexpr int nr = mpc3::Controller<N, Q>::kRows;
+  constexpr int nr = mpc3::Controller<N, Q>::kMaxRows;  // room for the slack row
   for (int t = 0; t < 20; ++t) {
     Eigen::Matrix<double, Q, 1> x, v, xt, vt;
     for (int a = 0; a < Q; ++a) x(a) = rng.normal(), v(a) = rng.normal(), xt(a) = rng.normal(), vt(a) = 0.1 * rng.normal();
@@ -183,6 +183,10 @@ void invalid_input_changes_nothing() {
   CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
   b = o, b.slack_weight = 0;
   CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
+  for (double mu : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    b = o, b.slack_linear_weight = mu;
+    CHECK(counted.configure(b) == mpc3::Status::kInvalidData);
+  }
   b = o, b.control_weight.setZero(), b.position_weight.setZero(), b.velocity_weight.setZero();
   CHECK(counted.configure(b) == mpc3::Status::kInvalidData);  // cost not strictly convex
   CHECK(counted.options().horizon == o.horizon);

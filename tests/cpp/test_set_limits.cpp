@@ -1,7 +1,7 @@
 // Controller::set_limits, the bounds-only update: the same step as configure() with those limits
 // (to the bit, from a cold start), invalid limits change nothing, limits changed every step hold
 // in a zero-order-hold loop, and a speed limit that shrinks with the distance, refreshed every
-// step, is followed where a stale one is not.
+// step, is followed where a stale one is not; with the exact slack penalty a soft limit holds.
 #include <mpc3/controller.hpp>
 
 #include <cmath>
@@ -146,6 +146,70 @@ void shrinking_speed_limit() {
   CHECK(fresh_arrival < stale_arrival);
 }
 
+// The exact penalty (slack_linear_weight mu > 0: mu s beside rho/2 s^2, with s >= 0). The loop
+// above with a tracking weight of 100: the quadratic penalty alone trades the soft speed limit
+// against tracking and exceeds the limit in force by half of it; mu = 1e4 keeps the limit
+// wherever it can be met (here: always), to rounding, at the same convergence.
+double exact_penalty_loop(double mu, int& steps_over, int& failures) {
+  static Ctl c;
+  mpc3::Options<3> o = docking();
+  o.position_weight.setConstant(100);
+  o.slack_linear_weight = mu;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  CHECK(c.rows() == Ctl::kRows + (mu > 0 ? 1 : 0));
+  const auto limit = [](const Axes& x) { return 0.003 + 0.02 * x.norm(); };
+  Axes x(1.0, -0.6, 0.3), v = Axes::Zero();
+  double worst = 0;
+  steps_over = failures = 0;
+  for (int k = 0; k < 250; ++k) {
+    const double lim = limit(x);
+    CHECK(c.set_limits(Axes::Constant(-0.01), Axes::Constant(0.01), Axes::Constant(-lim), Axes::Constant(lim)) ==
+          mpc3::Status::kOptimal);
+    const auto r = c.step(x, v, Axes::Zero());
+    failures += r.status != mpc3::Status::kOptimal;
+    x += kTs * v + 0.5 * kTs * kTs * r.control;
+    v += kTs * r.control;
+    const double excess = (v.cwiseAbs().maxCoeff() - lim) / lim;  // the limit in force this step
+    worst = std::fmax(worst, excess);
+    steps_over += excess > 1e-9;
+  }
+  CHECK(x.norm() < 1e-2);
+  return worst;
+}
+
+void exact_penalty_holds_soft_limits() {
+  int over_q = 0, over_e = 0, fail_q = 0, fail_e = 0;
+  const double quadratic = exact_penalty_loop(0, over_q, fail_q), exact = exact_penalty_loop(1e4, over_e, fail_e);
+  std::printf("soft speed limit, position weight 100: worst excess %.1e of the limit with the quadratic "
+              "slack penalty (%d of 250 steps over), %.1e with the exact penalty (%d over)\n",
+              quadratic, over_q, exact, over_e);
+  CHECK(quadratic > 0.1 && over_q > 20);
+  CHECK(exact <= 1e-9 && over_e == 0);
+  CHECK(fail_q == 0 && fail_e == 0);
+}
+
+// A soft limit that cannot be met (at 0.05 m/s against a 0.02 limit, the control limited to 0.01
+// and hard): the exact penalty still gives a plan, with the slack it needs; configured back to mu = 0, the controller steps as one that never had the penalty.
+void exact_penalty_when_the_limit_cannot_hold() {
+  static Ctl c, fresh;
+  mpc3::Options<3> o = docking();
+  o.u_softness.setZero();
+  o.slack_linear_weight = 1e4;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const Axes x(0.5, 0.2, -0.1), v(0.05, 0, 0);
+  const auto r = c.step(x, v, Axes::Zero());
+  CHECK(r.status == mpc3::Status::kOptimal);
+  CHECK(c.plan().slack > 1e-3);
+  CHECK(r.control.cwiseAbs().maxCoeff() <= 0.01 * (1 + 1e-12));  // the hard control limit
+  o.slack_linear_weight = -1;
+  CHECK(c.configure(o) == mpc3::Status::kInvalidData);
+  o.slack_linear_weight = 0;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal && fresh.configure(o) == mpc3::Status::kOptimal);
+  CHECK(c.rows() == Ctl::kRows);
+  const auto a = c.step(x, v, Axes::Zero()), b = fresh.step(x, v, Axes::Zero());
+  CHECK(same(a, b) && c.plan().slack == fresh.plan().slack);
+}
+
 }  // namespace
 
 int main() {
@@ -153,5 +217,7 @@ int main() {
   invalid_limits_change_nothing();
   changing_hard_limits_hold();
   shrinking_speed_limit();
+  exact_penalty_holds_soft_limits();
+  exact_penalty_when_the_limit_cannot_hold();
   return check::summary("test_set_limits");
 }

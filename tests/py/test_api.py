@@ -181,6 +181,9 @@ BAD_OPTIONS = [
     (dict(u_min=math.inf), ValueError, "u_min"),
     (dict(slack_weight=0.0), ValueError, "slack_weight"),
     (dict(slack_weight=-5.0), ValueError, "slack_weight"),
+    (dict(slack_linear_weight=-1.0), ValueError, "slack_linear_weight"),
+    (dict(slack_linear_weight=math.nan), ValueError, "slack_linear_weight"),
+    (dict(slack_linear_weight=math.inf), ValueError, "slack_linear_weight"),
     (dict(max_iterations=0), ValueError, "max_iterations"),
     (dict(max_iterations=-3), ValueError, "max_iterations"),
     (dict(max_iterations=2.5), TypeError, "max_iterations"),
@@ -418,6 +421,28 @@ def test_step_block_matches_the_pointer_api_bitwise():
             failed.append(k)
             assert np.isnan(r.alpha).all() and math.isnan(r.slack) and r.source == "zero"
     assert 20 in failed and set(failed) <= {20, 21}
+
+
+def test_exact_slack_penalty_is_one_more_row_and_keeps_the_limits():
+    """slack_linear_weight mu adds mu s to the cost and the row s >= 0 (last, A = [0 ... 0, -1]
+    in the soft-row convention, lo = 0); with it the soft limits that the quadratic penalty
+    lets the controller exceed (here the control limit, at a tracking weight of 100) hold."""
+    opts = dict(OPTS, position_weight=100.0)
+    plain, exact = Controller(N, Q, **opts), Controller(N, Q, **opts, slack_linear_weight=1e4)
+    assert exact.options.slack_linear_weight == 1e4
+    assert exact.num_rows == plain.num_rows + 1
+    qp, base = exact.qp(*_state()), plain.qp(*_state())
+    assert qp.f[-1] == 1e4 and base.f[-1] == 0.0
+    np.testing.assert_array_equal(qp.A[-1], np.r_[np.zeros(qp.A.shape[1] - 1), -1.0])
+    assert qp.lo[-1] == 0.0 and qp.hi[-1] == math.inf
+    np.testing.assert_array_equal(qp.A[:-1], base.A)
+    a, b = plain.step(*_state()), exact.step(*_state())
+    assert a.ok and b.ok
+    assert a.slack > 1e-5 and np.abs(a.control).max() > 0.3 * (1 + 1e-6)  # over the soft limit
+    assert b.slack == 0.0 and np.abs(b.control).max() <= 0.3 * (1 + 1e-12)
+    exact.configure(slack_linear_weight=0.0)
+    assert exact.num_rows == plain.num_rows
+    _same_step(exact.step(*_state()), Controller(N, Q, **opts).step(*_state()))
 
 
 def test_target_velocity_defaults_to_zero():

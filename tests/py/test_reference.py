@@ -308,6 +308,8 @@ def random_options(rng, q):
         quadrature=str(rng.choice(["exact", "fejer"])),
         units=str(rng.choice(["physical", "tau"])),
         constraint_points=str(rng.choice(["nodes_and_start", "nodes"])),
+        # the exact penalty (one more row, s >= 0) on a third of them
+        slack_linear_weight=float(10 ** rng.uniform(-2, 4)) if rng.random() < 0.3 else 0.0,
     )
 
 
@@ -360,7 +362,7 @@ def test_controller_qps_agree_with_quadprog_and_daqp():
             worst_obj = max(worst_obj, rel)
             assert rel <= 1e-9, (n, q, obj, refs)
             # plan_cost is the QP objective plus its constant, without the slack penalty
-            cost = obj + qp.constant - 0.5 * qp.H[-1, -1] * r.slack**2
+            cost = obj + qp.constant - 0.5 * qp.H[-1, -1] * r.slack**2 - qp.f[-1] * r.slack
             assert abs(c.plan_cost() - cost) <= 1e-9 * max(1.0, abs(cost))
             done += 1
     print(f"\n{done} controller QPs: worst relative objective difference to the better of quadprog "
