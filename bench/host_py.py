@@ -2,7 +2,7 @@
 """The Python benchmark: mpc3 through its Python package against the peers' Python packages, on
 the task of task.py, all contenders interleaved step by step in this one process.
 
-    host_py.py [--quick] [--full] [--out results_py.json]
+    host_py.py [--quick] [--full] [--points q:p,...] [--reps R] [--out results_py.json]
 
 For every sweep point (q, p) it builds the contenders (peers_py.py), then runs the closed loop
 REPS times: each contender drives its own copy of the plant from the same initial state with the
@@ -220,13 +220,18 @@ def main():
     ap.add_argument("--quick", action="store_true", help="fewer points, steps and repetitions")
     ap.add_argument("--full", action="store_true", help="every p of the sweep (5, 10, 20, 40, 60, 100, 150, 200)")
     ap.add_argument("--out", default="results_py.json")
+    ap.add_argument("--points", help="only these sweep points, q:p,q:p (e.g. 3:5,3:20)")
+    ap.add_argument("--reps", type=int, help="repetitions (the per-step minimum is over them)")
     a = ap.parse_args()
     steps, reps = (200, 1) if a.quick else (task.STEPS, 3)
+    reps = a.reps or reps
     ps = [5, 20, 100, 200] if not a.full else [5, 10, 20, 40, 60, 100, 150, 200]
     if a.quick:
         ps = [5, 20, 200]
     qs = [1, 2, 3, 4, 5, 6] if not a.quick else [1, 3, 6]
     points = [("q", q, 5) for q in qs] + [("p", 3, p) for p in ps] + [("p", 6, p) for p in ps]
+    if a.points:
+        points = [("p",) + tuple(int(x) for x in pt.split(":")) for pt in a.points.split(",")]
     seen, todo = set(), []
     for sweep, q, p in points:
         if (q, p) not in seen:
