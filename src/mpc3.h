@@ -228,7 +228,8 @@ MPC3_API mpc3_status mpc3_qp_set_max_iterations(mpc3_qp *qp, int max_iterations)
 MPC3_API int mpc3_qp_max_iterations(const mpc3_qp *qp);
 MPC3_API void mpc3_qp_reset(mpc3_qp *qp);
 /* Solves for f, lo, hi; x_out: num_variables; lambda_out (num_rows) and iterations_out may be NULL.
- * Warm-started from the previous working set unless reset. MPC3_INVALID_DATA before a successful
+ * x_out and lambda_out are written only on MPC3_OPTIMAL. Warm-started from the previous working
+ * set unless reset. MPC3_INVALID_DATA before a successful
  * setup, for a non-finite f, or for bounds with NaN, lo > hi, lo = +inf or hi = -inf. */
 MPC3_API mpc3_status mpc3_qp_solve(mpc3_qp *qp, const double *f, const double *lo, const double *hi,
                                    double *x_out, double *lambda_out, int *iterations_out);

@@ -152,7 +152,8 @@ class DenseQp {
   // x (vars) and, if not null, multipliers lambda (rows): H x + f + A'lambda = 0, lambda_i > 0 at
   // an upper bound and < 0 at a lower one. Bad bounds (NaN, lo > hi, lo = +inf, hi = -inf) or a
   // non-finite f give kInvalidData and change nothing. kOptimal only for a solution certified
-  // against the bounds (active_set.hpp); a solution that overflows is kNumericalFailure.
+  // against the bounds (active_set.hpp); a solution (or a multiplier) that overflows is
+  // kNumericalFailure. x and lambda are written only on kOptimal.
   Status solve(const S* f, const S* lo, const S* hi, S* x, S* lambda = nullptr) {
     solver_.clear_iterations();
     if (vars_ == 0 || !f || !x || (rows_ > 0 && (!lo || !hi))) return Status::kInvalidData;
@@ -202,14 +203,15 @@ class DenseQp {
         return Status::kNumericalFailure;
       }
     if (lambda) {  // back to the rows as given: lambda_i |m_i| = lambda_i / row_scale_i
-      solver_.multipliers(rows_, lambda);
+      solver_.multipliers(rows_, work_lambda_);
       for (int i = 0; i < rows_; ++i) {
-        lambda[i] = lambda[i] * rows_m_.row_scale(i) * up;
-        if (!std::isfinite(lambda[i])) {  // a multiplier past double's range (found by fuzzing)
+        work_lambda_[i] = work_lambda_[i] * rows_m_.row_scale(i) * up;
+        if (!std::isfinite(work_lambda_[i])) {  // past double's range (found by fuzzing)
           solver_.reset();
           return Status::kNumericalFailure;
         }
       }
+      for (int i = 0; i < rows_; ++i) lambda[i] = work_lambda_[i];
     }
     for (int j = 0; j < vars_; ++j) x[j] = work_x_[j] * up;
     return s;
@@ -247,6 +249,7 @@ class DenseQp {
   S v_[MaxVars];
   S work_x_[MaxVars];
   S lo_[MaxRows > 0 ? MaxRows : 1], hi_[MaxRows > 0 ? MaxRows : 1];
+  S work_lambda_[MaxRows > 0 ? MaxRows : 1];  // the multipliers, written out only when all fit
   DenseRows<MaxVars, MaxRows, S> rows_m_;
   ActiveSetSolver<DenseRows<MaxVars, MaxRows, S>> solver_;
 };

@@ -213,6 +213,19 @@ void redundant_equalities() {
 // Found by fuzz/fuzz_dense_qp (each was kOptimal with a bound broken, or kInfeasible for a
 // feasible problem, before the fix named).
 
+// A multiplier past double's range (fuzz seed regression-multiplier-overflow): f = 1e300 against
+// a row of 1e-10 at its lower bound needs lambda = -1e310. kNumericalFailure, and neither x nor
+// lambda is written (they had been, in part, before the multipliers were checked).
+void multiplier_overflow_writes_nothing() {
+  const double H[1] = {1}, A[1] = {1e-10}, f[1] = {1e300}, lo[1] = {-1}, hi[1] = {inf};
+  double x[1] = {7}, lam[1] = {7};
+  CHECK(qp.setup(1, 1, H, A) == mpc3::Status::kOptimal);
+  CHECK(qp.solve(f, lo, hi, x, lam) == mpc3::Status::kNumericalFailure);
+  CHECK(x[0] == 7 && lam[0] == 7);
+  CHECK(qp.solve(f, lo, hi, x) == mpc3::Status::kOptimal);  // without multipliers: x = -1e10
+  CHECK_NEAR(x[0], -1e10, 1e-6);
+}
+
 // H = 1e-300: the transformed rows have entries of 1e154, whose squared norms overflowed to inf,
 // so a violated row weighed 0 and x = 3.1e-12 broke 44593 x <= 1e-12. Rows are now stored
 // normalised (norms computed without overflow).
@@ -378,6 +391,7 @@ int main() {
   invalid_data_changes_nothing();
   asymmetric_h_uses_the_lower_triangle();
   redundant_equalities();
+  multiplier_overflow_writes_nothing();
   fuzz_overflowing_row_norms();
   fuzz_underflowing_bound();
   fuzz_nearly_parallel_rows_are_not_infeasible();
