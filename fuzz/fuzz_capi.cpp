@@ -57,6 +57,7 @@ void options(fuzz::Input& in, mpc3_options& o, Arg* arrays, int q) {
   o.warm_start = in.range(0, 1);
   o.max_iterations = in.chance(16) ? in.range(-2, 5) : 1000;
   o.control_period = in.chance(128) ? 0 : o.horizon * in.unit();
+  o.slack_linear_weight = in.chance(32) ? in.real(-3, 6, true) : 0;  // the exact penalty, or bad
 }
 
 struct Pair {  // a controller and its twin (which sees only the calls that succeeded)
