@@ -526,39 +526,16 @@ class Controller(_Mpc):
         entry per obstacle: None (it stays at its pose) or its predicted positions at the plan's
         nodes, shape (n+1, 3), row k at :attr:`node_times` [k] after this step (e.g. another
         vehicle's plan)."""
-        if obstacle_poses is None and chaser_attitude is None and obstacle_paths is None:
-            return self._step_block(position, velocity, target_position, target_velocity)
-        ko = self._keepout_io
-        if ko is None or ko.count != self._keepout_obstacles:  # keep-out set disabled, or never
-            ko = self._keepout_io = _KeepOutBuffers(_ffi.load()[0], self._keepout_obstacles, self._size + 1)
-
-        def check() -> None:  # the full checks: they raise, naming the argument
-            poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
-            return poses, attitude, self._keepout_paths(obstacle_paths, poses)
-
-        if not ko.fill_fast(obstacle_poses, chaser_attitude, obstacle_paths):
-            ko.load(*check())
-        attitude_ptr, poses_ptr, paths_ptr = ko.pointers()
-        info = ko.info
-        step_keepout = self._c_step_keepout
-
-        def call(handle: Any, p: Any, v: Any, tp: Any, tv: Any, control: Any):
-            code = step_keepout(handle, p, v, tp, tv, attitude_ptr, poses_ptr, paths_ptr, control, info)
-            return code, info.iterations
-
-        result = self._step(position, velocity, target_position, target_velocity, call, check)
-        return StepResult(
-            *result, int(info.keepout_rows), int(info.keepout_dropped),
-            _CONTROL_SOURCES[int(info.control_source)], int(info.plan_age),
-        )
-
-    def _step_block(self, position: Any, velocity: Any, target_position: Any,
-                    target_velocity: Any) -> StepResult:
-        """step without keep-out, through the step block. This is the path a control loop runs
-        every period, so it is written for speed: a float64 array of shape (q,) is copied as it
-        is, and its values are left to the library's finiteness check (on a refusal the full
-        checks name the argument); anything else goes through the full checks first."""
-        handle = self._h()
+        if obstacle_poses is not None or chaser_attitude is not None or obstacle_paths is not None:
+            return self._step_keepout(position, velocity, target_position, target_velocity,
+                                      obstacle_poses, chaser_attitude, obstacle_paths)
+        # The path a control loop runs every period, written for speed (this body is inlined
+        # here, and _h() too: each Python call costs about 0.2 µs). A float64 array of shape (q,)
+        # is copied as it is, its values left to the library's finiteness check (on a refusal
+        # the full checks name the argument); anything else goes through the full checks first.
+        handle = self._handle
+        if handle is None:
+            handle = self._h()  # raises: closed
         block = self._block
         rows, shape = block.inputs, self._state_shape
         if type(position) is np.ndarray and position.dtype is _F64 and position.shape == shape:
@@ -595,6 +572,34 @@ class Controller(_Mpc):
         status = check_call(code, "Controller.step")
         return StepResult(status, block.control.copy(), int(block.tail[1]), block.alpha.copy(),
                           math.nan, 0, 0, *self._source(status))
+
+    def _step_keepout(self, position: Any, velocity: Any, target_position: Any,
+                      target_velocity: Any, obstacle_poses: Any, chaser_attitude: Any,
+                      obstacle_paths: Any) -> StepResult:
+        """step with keep-out arguments (through the pointer API and mpc3_step_info)."""
+        ko = self._keepout_io
+        if ko is None or ko.count != self._keepout_obstacles:  # keep-out set disabled, or never
+            ko = self._keepout_io = _KeepOutBuffers(_ffi.load()[0], self._keepout_obstacles, self._size + 1)
+
+        def check() -> None:  # the full checks: they raise, naming the argument
+            poses, attitude = self._keepout_poses(obstacle_poses, chaser_attitude)
+            return poses, attitude, self._keepout_paths(obstacle_paths, poses)
+
+        if not ko.fill_fast(obstacle_poses, chaser_attitude, obstacle_paths):
+            ko.load(*check())
+        attitude_ptr, poses_ptr, paths_ptr = ko.pointers()
+        info = ko.info
+        step_keepout = self._c_step_keepout
+
+        def call(handle: Any, p: Any, v: Any, tp: Any, tv: Any, control: Any):
+            code = step_keepout(handle, p, v, tp, tv, attitude_ptr, poses_ptr, paths_ptr, control, info)
+            return code, info.iterations
+
+        result = self._step(position, velocity, target_position, target_velocity, call, check)
+        return StepResult(
+            *result, int(info.keepout_rows), int(info.keepout_dropped),
+            _CONTROL_SOURCES[int(info.control_source)], int(info.plan_age),
+        )
 
     def _source(self, status: Status) -> Tuple[str, int]:
         """Where the last step's control came from, and the plan's age (asked only on failure)."""
