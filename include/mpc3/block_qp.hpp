@@ -249,6 +249,7 @@ class BlockQp {
   }
 
   int num_coupled() const { return rows_.num_coupled_; }
+  bool has_slack_row() const { return rows_.has_slack_row(); }
 
   // The exact penalty: mu s in the cost beside rho/2 s^2 (set_axis's rho), with the row s >= 0;
   // mu = 0 removes both. Changes the rows: forgets the warm start.

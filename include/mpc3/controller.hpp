@@ -203,7 +203,7 @@ class Controller {
   }
 
   // Rows of the QP (assemble): kRows, and the slack row with an exact penalty.
-  int rows() const { return kRows + (options_.slack_linear_weight > 0 ? 1 : 0); }
+  int rows() const { return kRows + (qp_.has_slack_row() ? 1 : 0); }
 
   // The QP the next step would solve for this state (dense, in double, for inspection and tests).
   void assemble(const Axes& position, const Axes& velocity, const Axes& target_position,

@@ -74,7 +74,7 @@ class DiscreteMpc {
   Scalar slack() const { return slack_; }
   bool has_plan() const { return has_plan_; }  // false until a step succeeded
   const Opts& options() const { return options_; }
-  int rows() const { return kRows + (options_.slack_linear_weight > 0 ? 1 : 0); }  // + slack row
+  int rows() const { return kRows + (qp_.has_slack_row() ? 1 : 0); }  // + the slack row
 
   // x_i = x0 + i Ts v0 + Ts^2 sum_{j<i} (i - j - 1/2) u_j,  v_i = v0 + Ts sum_{j<i} u_j
   static Axis axis(const Opts& o, int a) {
