@@ -121,7 +121,10 @@ class ActiveSetSolver {
     if (v)
       for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
     int equalities = 0;
-    for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
+    for (int i = 0; i < rows.rows(); ++i) {
+      equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
+      tol_[i] = tolerance(rows, i, lo, hi);
+    }
     if (!working_set_valid(lo, hi, equalities)) reset();
     for (int k = 0; k < num_active_; ++k) vdot_[k] = shift_of(rows, row_[k], side_[k]);
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
@@ -444,15 +447,22 @@ class ActiveSetSolver {
       if (append(rows, row[k], side[k])) lambda_[num_active_ - 1] = lam[k];
   }
 
-  // x <- L^-1 x and x <- L^-T D^-1 x, in place: with both, x <- (E_W E_W')^-1 x.
+  // x <- L^-1 x and x <- L^-T D^-1 x, in place: with both, x <- (E_W E_W')^-1 x. Both walk L by
+  // its packed rows (L^-T as the axpy form: each x_i, once final, leaves the entries before it).
   void forward(S* x) const {
-    for (int k = 0; k < num_active_; ++k)
-      for (int j = 0; j < k; ++j) x[k] -= L(k, j) * x[j];
+    for (int k = 1; k < num_active_; ++k) {
+      const S* lk = &l_[k * (k - 1) / 2];
+      S t = x[k];
+      for (int j = 0; j < k; ++j) t -= lk[j] * x[j];
+      x[k] = t;
+    }
   }
   void backward(S* x) const {
-    for (int k = num_active_ - 1; k >= 0; --k) {
-      x[k] /= d_[k];
-      for (int i = k + 1; i < num_active_; ++i) x[k] -= L(i, k) * x[i];
+    for (int k = 0; k < num_active_; ++k) x[k] /= d_[k];
+    for (int i = num_active_ - 1; i > 0; --i) {
+      const S* li = &l_[i * (i - 1) / 2];
+      const S xi = x[i];
+      for (int j = 0; j < i; ++j) x[j] -= li[j] * xi;
     }
   }
 
@@ -501,9 +511,10 @@ class ActiveSetSolver {
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
-      const S c = products_[i], d = rows.shared(i, w_), inv = rows.inv_norm(i);
-      const S own = tolerance(rows, i, lo, hi);
+      const S c = products_[i], d = rows.shared(i, w_), own = tol_[i];
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
+      if (!(up > own) && !(dn > own)) continue;  // within its own tolerance (most rows)
+      const S inv = rows.inv_norm(i);
       track_violation(in, i, up, dn, own + extra / inv, inv, worst, row, side);
       if (side != 0) continue;  // a row enters: the certificate's verdict is not needed
       track_violation(in, i, up, dn, own, inv, cert_worst, cert_row_, cert_side_);
@@ -552,7 +563,7 @@ class ActiveSetSolver {
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
-        const S own = tolerance(rows, i, lo, hi);
+        const S own = tol_[i];
         if (!(r <= own)) {
           if (exact) rows.magnitudes(w_, mag_);  // the first residual beyond own in this pass
           at_bounds = at_bounds && r <= own + rounding(rows) * mag_[i];
@@ -604,7 +615,7 @@ class ActiveSetSolver {
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
-      const S c = products_[i], d = rows.shared(i, w_), own = tolerance(rows, i, lo, hi);
+      const S c = products_[i], d = rows.shared(i, w_), own = tol_[i];
       S up = c + d - hi[i], dn = d - c + lo[i];
       S tol = own + rounding(rows) * mag_[i];
       if ((up > own || dn > own) && !(up > tol || dn > tol)) {
@@ -636,6 +647,7 @@ class ActiveSetSolver {
   S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];
+  S tol_[kMaxRows];  // each row's own tolerance (tolerance()), for the bounds of this solve
   S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate, when needed)
   int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
