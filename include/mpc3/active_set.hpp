@@ -84,6 +84,7 @@ class ActiveSetSolver {
   // Forget the working set: the next solve starts cold.
   void reset() {
     num_active_ = 0;
+    y_valid_ = 0;
     for (int i = 0; i < kMaxRows; ++i) in_set_[i] = 0;
   }
 
@@ -121,12 +122,10 @@ class ActiveSetSolver {
     if (v)
       for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
     int equalities = 0;
-    for (int i = 0; i < rows.rows(); ++i) {
-      equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
-      tol_[i] = tolerance(rows, i, lo, hi);
-    }
+    for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
     if (!working_set_valid(lo, hi, equalities)) reset();
     for (int k = 0; k < num_active_; ++k) vdot_[k] = shift_of(rows, row_[k], side_[k]);
+    y_valid_ = 0;  // new bounds and v
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
       return fail(Status::kInfeasible);
     bool refactored = false, skip_search = false;
@@ -409,6 +408,7 @@ class ActiveSetSolver {
   // Remove W member k: a rank-one update of the trailing factor, then close the gap.
   void remove(int k) {
     const int m = num_active_;
+    if (y_valid_ > k) y_valid_ = k;
     in_set_[row_[k]] &= static_cast<std::uint8_t>(side_[k] == 0 ? 0 : ~flag_of(side_[k]));
     S a = d_[k];
     for (int i = k + 1; i < m; ++i) work_[i] = L(i, k);
@@ -466,11 +466,19 @@ class ActiveSetSolver {
     }
   }
 
-  // lambda* = -(E_W E_W')^-1 d_W, d the bounds of u = w + v: b_k + e_k . v
+  // lambda* = -(E_W E_W')^-1 d_W, d the bounds of u = w + v: b_k + e_k . v. Its forward half
+  // y = L^-1 (-d_W) is kept between the iterations of a solve: an append leaves y's entries as
+  // they were (L gains a last row), a removal those before the removed member; only the rest is
+  // formed (the same operations as forward(), so the same values).
   void solve_kkt(const S* lo, const S* hi) {
-    for (int k = 0; k < num_active_; ++k)
-      lambda_star_[k] = -(bound_of(side_[k], lo[row_[k]], hi[row_[k]]) + vdot_[k]);
-    forward(lambda_star_);
+    for (int k = y_valid_; k < num_active_; ++k) {
+      const S* lk = &l_[k * (k - 1) / 2];
+      S t = -(bound_of(side_[k], lo[row_[k]], hi[row_[k]]) + vdot_[k]);
+      for (int j = 0; j < k; ++j) t -= lk[j] * y_[j];
+      y_[k] = t;
+    }
+    y_valid_ = num_active_;
+    for (int k = 0; k < num_active_; ++k) lambda_star_[k] = y_[k];
     backward(lambda_star_);
   }
 
@@ -511,10 +519,14 @@ class ActiveSetSolver {
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
-      const S c = products_[i], d = rows.shared(i, w_), own = tol_[i];
+      const S c = products_[i], d = rows.shared(i, w_);
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
-      if (!(up > own) && !(dn > own)) continue;  // within its own tolerance (most rows)
+      if (!(up > 0) && !(dn > 0)) continue;  // within its bounds (most rows): no tolerance needed
       const S inv = rows.inv_norm(i);
+      // once a row enters (side != 0) the certificate's verdict is not needed: only a row that
+      // would beat the entering one needs its tolerance
+      if (side != 0 && !(up * inv > worst) && !(dn * inv > worst)) continue;
+      const S own = tolerance(rows, i, lo, hi);
       track_violation(in, i, up, dn, own + extra / inv, inv, worst, row, side);
       if (side != 0) continue;  // a row enters: the certificate's verdict is not needed
       track_violation(in, i, up, dn, own, inv, cert_worst, cert_row_, cert_side_);
@@ -563,7 +575,7 @@ class ActiveSetSolver {
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
         const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
-        const S own = tol_[i];
+        const S own = tolerance(rows, i, lo, hi);
         if (!(r <= own)) {
           if (exact) rows.magnitudes(w_, mag_);  // the first residual beyond own in this pass
           at_bounds = at_bounds && r <= own + rounding(rows) * mag_[i];
@@ -615,7 +627,7 @@ class ActiveSetSolver {
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
-      const S c = products_[i], d = rows.shared(i, w_), own = tol_[i];
+      const S c = products_[i], d = rows.shared(i, w_), own = tolerance(rows, i, lo, hi);
       S up = c + d - hi[i], dn = d - c + lo[i];
       S tol = own + rounding(rows) * mag_[i];
       if ((up > own || dn > own) && !(up > tol || dn > tol)) {
@@ -634,6 +646,8 @@ class ActiveSetSolver {
   std::int8_t side_[kMaxActive];  // +1 upper, -1 lower, 0 equality (free multiplier)
   S lambda_[kMaxActive];
   S lambda_star_[kMaxActive];
+  S y_[kMaxActive];  // L^-1 (-d_W) for the first y_valid_ members (solve_kkt)
+  int y_valid_ = 0;
   S ray_[kMaxActive];
   S work_[kMaxActive];
   S d_[kMaxActive];
@@ -647,7 +661,6 @@ class ActiveSetSolver {
   S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];
-  S tol_[kMaxRows];  // each row's own tolerance (tolerance()), for the bounds of this solve
   S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate, when needed)
   int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
