@@ -516,12 +516,13 @@ class ActiveSetSolver {
     side = 0;
     cert_side_ = 0;
     rows.products(w_, products_);
-    for (int i = 0; i < rows.rows(); ++i) {
-      const std::uint8_t in = in_set_[i];
-      if (in_working_set(rows, i, in)) continue;
+    const int n = rows.rows();
+    for (int i = 0; i < n; ++i) {
       const S c = products_[i], d = rows.shared(i, w_);
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
       if (!(up > 0) && !(dn > 0)) continue;  // within its bounds (most rows): no tolerance needed
+      const std::uint8_t in = in_set_[i];
+      if (in_working_set(rows, i, in)) continue;
       const S inv = rows.inv_norm(i);
       // once a row enters (side != 0) the certificate's verdict is not needed: only a row that
       // would beat the entering one needs its tolerance
@@ -574,7 +575,10 @@ class ActiveSetSolver {
       bool at_bounds = true, exact = true, progress = false;
       for (int k = 0; k < m; ++k) {
         const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
-        const S r = std::fabs(rows.dot(i, s, w_) - bound_of(s, lo[i], hi[i]));
+        // the search's products are at this w on the first pass (e . w = +-c . w + d . w)
+        const S e = pass == 0 && products_current ? (s < 0 ? -products_[i] : products_[i]) + rows.shared(i, w_)
+                                                  : rows.dot(i, s, w_);
+        const S r = std::fabs(e - bound_of(s, lo[i], hi[i]));
         const S own = tolerance(rows, i, lo, hi);
         if (!(r <= own)) {
           if (exact) rows.magnitudes(w_, mag_);  // the first residual beyond own in this pass
