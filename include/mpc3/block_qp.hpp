@@ -186,9 +186,11 @@ class BlockQp {
     return cholesky_in_place(l.data(), NB, NB, 1e-13);
   }
 
-  // Stores axis a. Call only after axis_ok(p). With coupled rows, basis (NB rows acting on
+  // Stores axis a. Call only after axis_ok(p). C, the rows acting on alpha_a, is the same for
+  // every axis (as both transcriptions make it). With coupled rows, basis (NB rows acting on
   // alpha_a) is the basis of those rows for axes 0..2.
   void set_axis(int a, const Axis& p, const RowMatrix& C, double rho, const Basis* basis = nullptr) {
+    c_ = C.template cast<S>();
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> l = p.H;
     cholesky_in_place(l.data(), NB, NB, 1e-13);
     // Row r of the transformed problem is [L^-1 c_r, -s_r/sqrt(rho)] <= hi_r + ...; each is scaled
@@ -206,6 +208,9 @@ class BlockQp {
     }
     rows_.g_[a] = g.template cast<S>();
     for (int r = 0; r < RB; ++r) rows_.soft_[a * RB + r] = S(soft(r));
+    hard_[a] = (soft.array() == 0).any();
+    any_hard_ = false;
+    for (int b = 0; b < Q; ++b) any_hard_ = any_hard_ || hard_[b];
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> rinv_t = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>::Identity();
     for (int k = 0; k < NB; ++k) {  // columns of L^-T
       Eigen::Matrix<double, NB, 1> e = rinv_t.col(k);
@@ -355,11 +360,39 @@ class BlockQp {
     for (int a = 0; a < Q; ++a)  // alpha = L^-T w
       alpha.col(a) = rinv_t_[a].lazyProduct(Eigen::Map<const Coeffs>(w + a * NB)) * up;
     slack = w[Rows::kSlack] * up / sqrt_rho_;
-    if (!alpha.allFinite() || !std::isfinite(slack)) {
+    if (!alpha.allFinite() || !std::isfinite(slack) || (any_hard_ && !hard_rows_hold(alpha, z, e))) {
       solver_.reset();
       return Status::kNumericalFailure;
     }
     return s;
+  }
+
+  // Every hard row in the original variables: C alpha_a within lo + shift v0 to 10 feasibility
+  // tolerances of its limit, plus the rounding of the row's value and bound, plus the solver's
+  // floor for a limit of 0 (scaled by 2^e like the solve). The certificate holds the rows in the
+  // solver's variables w = L' alpha; alpha = L^-T w can lose that accuracy where H is
+  // ill-conditioned (a position weight of 2e-9 and no control weight, with a control limit of
+  // 1e11: the fuzzer found a node 4e-8 of the limit out after a certified solve).
+  bool hard_rows_hold(const Eigen::Matrix<S, NB, Q>& alpha, const Eigen::Matrix<S, 3, Q>& z, int e) const {
+    const S eps = std::numeric_limits<S>::epsilon();
+    const S floor = std::ldexp(S(64 * (kVars + 2)) * std::numeric_limits<S>::denorm_min(), e);
+    for (int a = 0; a < Q; ++a)
+      for (int r = 0; r < RB && hard_[a]; ++r) {
+        if (rows_.soft_[a * RB + r] != 0) continue;
+        S value = 0, mag = 0;
+        for (int j = 0; j < NB; ++j) {
+          const S t = c_(r, j) * alpha(j, a);
+          value += t, mag += std::fabs(t);
+        }
+        const S scale = row_scale_[a](r), shift = shift_[a](r) * z(1, a);
+        const S lo = lo_[a](r) + shift, hi = hi_[a](r) + shift;  // -+inf stays
+        const S bound = std::fmax(std::isfinite(lo) ? std::fabs(lo) : S(0), std::isfinite(hi) ? std::fabs(hi) : S(0));
+        const S tol = 10 * SolverTolerances<S>::feasibility * limit_[a * RB + r] +
+                      4 * eps * (S(NB + 2) * mag * scale + std::fabs(shift) + bound) + floor;
+        value *= scale;
+        if (value - hi > tol || lo - value > tol) return false;
+      }
+    return true;
   }
 
  private:
@@ -376,6 +409,9 @@ class BlockQp {
   }
 
   Rows rows_;
+  Eigen::Matrix<S, RB, NB, kRowMajor<NB>> c_;  // the rows on alpha, as transcribed (every axis)
+  bool hard_[Q] = {};                           // axis a has a row with softness 0
+  bool any_hard_ = false;
   Eigen::Matrix<S, NB, NB, Eigen::RowMajor> rinv_t_[Q];
   Eigen::Matrix<S, NB, 3> vz_[Q];
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];

@@ -421,6 +421,51 @@ void fuzz_polish_stopped_by_another_axis() {
   }
 }
 
+// Axis 0 with no control or velocity weight and a position weight of 1.9e-9 (H nearly singular)
+// under a hard equality u = 1.03e11, soft speed limits of 1e-8; the fuzzer's state was a speed
+// of -6.2e27 after a warm start. The certificate held every row in the solver's variables
+// w = L' alpha, but alpha = L^-T w lost that accuracy: a node's control was 4.1e-8 of the limit
+// off the equality, reported kOptimal. BlockQp::hard_rows_hold now checks the hard rows in the
+// original variables before kOptimal. Without it about 1.4 % of these steps break the limit.
+void fuzz_ill_conditioned_axis_breaks_limit_in_alpha() {
+  static mpc3::Controller<8, 2> c;
+  mpc3::Options<2> o;
+  o.horizon = 8.3838515840470791;
+  o.quadrature = mpc3::Quadrature::kFejer;
+  o.control_period = 8.1630971548785798;
+  o.applied_control = mpc3::AppliedControl::kSampleMean;
+  o.control_weight << 0, 2.9019607836380601;
+  o.position_weight << 1.862645149230957e-09, 2.9019607836380601;
+  o.velocity_weight << 0, 2.9019607836380601;
+  o.u_min << 102587200351.99075, -0.73549019590951503;
+  o.u_max << 102587200351.99075, inf;
+  o.u_softness << 0, 0;
+  o.v_min << -1.0351605582982301e-08, -inf;
+  o.v_max << 1.0351605582982301e-08, 0.02146484375;
+  o.v_softness << 0.72549019590951502, 0.13281249976716936;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const mpc3::ChebyshevOperators<8, double> ops;
+  const double h = o.horizon / 2, eps = std::numeric_limits<double>::epsilon();
+  check::Random rng(11);
+  int optimal = 0, broken = 0;
+  for (int t = 0; t < 3000; ++t) {
+    Eigen::Vector2d x, v, xt;
+    for (int a = 0; a < 2; ++a) {
+      x(a) = rng.uniform(-3, 3), xt(a) = rng.uniform(-3, 3);
+      v(a) = (rng.uniform() < 0.5 ? std::pow(10.0, rng.uniform(0, 40)) : 0.3) * rng.uniform(-1, 1);
+    }
+    const auto r = c.step(x, v, xt);
+    if (r.status != mpc3::Status::kOptimal) continue;
+    ++optimal;
+    const double asum = c.plan().alpha.col(0).cwiseAbs().sum();  // the rounding of evaluating u
+    const double allow = 1e-8 * o.u_max(0) + 1e4 * eps * 10 * asum / (h * h);
+    for (int k = 0; k <= 8; ++k)
+      if (std::fabs(c.plan().control(h * (ops.nodes(k) + 1))(0) - o.u_max(0)) > allow) ++broken;
+  }
+  CHECK(optimal > 500);  // the sequence reaches the case (about half of its steps solve)
+  if (!CHECK(broken == 0)) std::printf("    %d node values off the equality in %d optimal steps\n", broken, optimal);
+}
+
 }  // namespace
 
 int main() {
@@ -434,5 +479,6 @@ int main() {
   fuzz_all_soft_is_never_infeasible();
   fuzz_cancelling_row_polished_to_its_limit();
   fuzz_polish_stopped_by_another_axis();
+  fuzz_ill_conditioned_axis_breaks_limit_in_alpha();
   return check::summary("test_robustness");
 }
