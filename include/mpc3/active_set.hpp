@@ -14,7 +14,7 @@
 // row of "m w <= hi"; side -1: minus the row of "m w >= lo" -- through
 //     dot(i, side, u) = e . u,   axpy(i, side, c, u): u += c e,   inner(i, si, j, sj) = e_i . e_j,
 //     products(u, out): out_i = c_i . u for every row,   shared(i, u) = d_i . u,
-//     magnitudes(u, out): out_i >= sum_j |e_ij u_j| (either side; the rounding scale of a row),
+//     magnitude(i, u) >= sum_j |e_ij u_j| (either side; the rounding scale of row i),
 //     product_accurate(i, u) = c_i . u compensated (CompensatedDot: a certificate's close call),
 //     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0.
 // A provider may give the two sides different rows (d_i != 0: a soft row relaxes both bounds
@@ -581,8 +581,7 @@ class ActiveSetSolver {
         const S r = std::fabs(e - bound_of(s, lo[i], hi[i]));
         const S own = tolerance(rows, i, lo, hi);
         if (!(r <= own)) {
-          if (exact) rows.magnitudes(w_, mag_);  // the first residual beyond own in this pass
-          at_bounds = at_bounds && r <= own + rounding(rows) * mag_[i];
+          at_bounds = at_bounds && r <= own + rounding(rows) * rows.magnitude(i, w_);
           exact = false;
           progress = progress || pass <= 1 || r < last[k] / 2;
         }
@@ -627,13 +626,12 @@ class ActiveSetSolver {
   void check_rows(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
     S worst = 0;
     side = 0;
-    rows.magnitudes(w_, mag_);
     for (int i = 0; i < rows.rows(); ++i) {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
       const S c = products_[i], d = rows.shared(i, w_), own = tolerance(rows, i, lo, hi);
       S up = c + d - hi[i], dn = d - c + lo[i];
-      S tol = own + rounding(rows) * mag_[i];
+      S tol = own + rounding(rows) * rows.magnitude(i, w_);
       if ((up > own || dn > own) && !(up > tol || dn > tol)) {
         const S exact = rows.product_accurate(i, w_);
         up = exact + d - hi[i], dn = d - exact + lo[i];
@@ -665,7 +663,6 @@ class ActiveSetSolver {
   S v_norm_ = 0;
   S noise_ = 0;
   S products_[kMaxRows];
-  S mag_[kMaxRows];  // rounding scale of each row's product at w (certificate, when needed)
   int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
 };

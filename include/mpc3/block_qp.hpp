@@ -77,21 +77,15 @@ class BlockRows {
       for (int j = 0; j < num_coupled_; ++j) out[first_coupled_ + j] = coupled_[j].dot(CoupledSeg(u));
   }
 
-  // Bounds on sum_j |e_ij u_j| from |G_r|_2 <= 1 (|G_r|_1 <= sqrt(NB)): the rounding scale.
-  void magnitudes(const S* u, S* out) const {
+  // A bound on sum_j |e_ij u_j| from |G_r|_2 <= 1 (|G_r|_1 <= sqrt(NB)): the rounding scale.
+  S magnitude(int i, const S* u) const {
     const S slack = std::fabs(u[kSlack]);
-    S big[Q];
-    for (int a = 0; a < Q; ++a)
-      big[a] = Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB).cwiseAbs().maxCoeff();
-    const S root = std::sqrt(S(NB));
-    for (int a = 0; a < Q; ++a)
-      for (int r = 0; r < RB; ++r) out[a * RB + r] = root * big[a] + std::fabs(soft_[a * RB + r]) * slack;
-    if (has_slack_row()) out[kSlackRow] = slack;
-    if constexpr (K > 0) {
-      const S b3 = std::fmax(big[0], std::fmax(big[1], big[2])), root3 = std::sqrt(S(3 * NB));
-      for (int j = 0; j < num_coupled_; ++j)
-        out[first_coupled_ + j] = root3 * b3 + std::fabs(soft_[first_coupled_ + j]) * slack;
-    }
+    if (is_slack_row(i)) return slack;
+    const bool coupled = K > 0 && i >= kBlockRows;  // acts on the first three axes
+    const int first = coupled ? 0 : (i / RB) * NB, count = coupled ? 3 * NB : NB;
+    S big = 0;
+    for (int j = first; j < first + count; ++j) big = std::fmax(big, std::fabs(u[j]));
+    return std::sqrt(S(count)) * big + std::fabs(soft_[i]) * slack;
   }
 
   S product_accurate(int i, const S* u) const {

@@ -54,13 +54,11 @@ class DenseRows {
   void products(const S* u, S* out) const {
     for (int i = 0; i < rows_; ++i) out[i] = dot(i, 1, u);
   }
-  void magnitudes(const S* u, S* out) const {
-    for (int i = 0; i < rows_; ++i) {
-      const S* r = row(i);
-      S s = 0;
-      for (int j = 0; j < vars_; ++j) s += std::fabs(r[j] * u[j]);
-      out[i] = s;
-    }
+  S magnitude(int i, const S* u) const {
+    const S* r = row(i);
+    S s = 0;
+    for (int j = 0; j < vars_; ++j) s += std::fabs(r[j] * u[j]);
+    return s;
   }
 
   S product_accurate(int i, const S* u) const {
