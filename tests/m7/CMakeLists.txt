@@ -62,6 +62,8 @@ endif()
 mpc3_qemu_executable(m7_guard_ctl_3_3 ${PROJECT_SOURCE_DIR}/bench/m7/bench_m7.cpp)
 target_compile_definitions(m7_guard_ctl_3_3 PRIVATE MPC3_BENCH_KIND=1 MPC3_BENCH_N=3 MPC3_BENCH_Q=3
                            MPC3_BENCH_SCALAR=double MPC3_BENCH_STEPS=400)
+# -g (the same code) for bench/m7/profile.py: instructions per function
+target_compile_options(m7_guard_ctl_3_3 PRIVATE -g)
 add_test(NAME m7_instruction_guard
          COMMAND ${CMAKE_COMMAND} -DEMULATOR=${emulator} -DIMAGE=$<TARGET_FILE:m7_guard_ctl_3_3>
                  -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/instruction_baseline.txt
