@@ -370,8 +370,9 @@ class BlockQp {
   bool hard_rows_hold(const Eigen::Matrix<S, NB, Q>& alpha, const Eigen::Matrix<S, 3, Q>& z, int e) const {
     const S eps = std::numeric_limits<S>::epsilon();
     const S floor = std::ldexp(S(64 * (kVars + 2)) * std::numeric_limits<S>::denorm_min(), e);
-    for (int a = 0; a < Q; ++a)
-      for (int r = 0; r < RB && hard_[a]; ++r) {
+    for (int a = 0; a < Q; ++a) {
+      if (!hard_[a]) continue;
+      for (int r = 0; r < RB; ++r) {
         if (rows_.soft_[a * RB + r] != 0) continue;
         S value = 0, mag = 0;
         for (int j = 0; j < NB; ++j) {
@@ -386,6 +387,7 @@ class BlockQp {
         value *= scale;
         if (value - hi > tol || lo - value > tol) return false;
       }
+    }
     return true;
   }
 
