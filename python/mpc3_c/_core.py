@@ -131,6 +131,8 @@ class _StepBlock:
         size = 5 * q + q * nodes + 2
         values = np.frombuffer(ffi.buffer(block, 8 * size), dtype=np.float64)
         self.inputs = values[: 4 * q].reshape(4, q)  # position, velocity, target position, velocity
+        # one view per input row: row[...] = x skips the indexing of inputs[k] = x (0.1 µs each)
+        self.rows = tuple(self.inputs)
         self.control = values[4 * q : 5 * q]
         self.alpha = values[5 * q : 5 * q + q * nodes].reshape(q, nodes)
         self.tail = values[5 * q + q * nodes :]  # slack, iterations
@@ -537,29 +539,30 @@ class Controller(_Mpc):
         if handle is None:
             handle = self._h()  # raises: closed
         block = self._block
-        rows, shape = block.inputs, self._state_shape
+        shape = self._state_shape
+        x_in, v_in, xt_in, vt_in = block.rows
         if type(position) is np.ndarray and position.dtype is _F64 and position.shape == shape:
-            rows[0] = position
+            x_in[...] = position
         else:
-            rows[0] = state_vector(position, "position", self._q)
+            x_in[...] = state_vector(position, "position", self._q)
         if type(velocity) is np.ndarray and velocity.dtype is _F64 and velocity.shape == shape:
-            rows[1] = velocity
+            v_in[...] = velocity
         else:
-            rows[1] = state_vector(velocity, "velocity", self._q)
+            v_in[...] = state_vector(velocity, "velocity", self._q)
         if type(target_position) is np.ndarray and target_position.dtype is _F64 and target_position.shape == shape:
-            rows[2] = target_position
+            xt_in[...] = target_position
         else:
-            rows[2] = state_vector(target_position, "target_position", self._q)
+            xt_in[...] = state_vector(target_position, "target_position", self._q)
         if target_velocity is None:
             if not block.target_velocity_zero:
-                rows[3] = 0.0
+                vt_in[...] = 0.0
                 block.target_velocity_zero = True
         else:
             block.target_velocity_zero = False
             if type(target_velocity) is np.ndarray and target_velocity.dtype is _F64 and target_velocity.shape == shape:
-                rows[3] = target_velocity
+                vt_in[...] = target_velocity
             else:
-                rows[3] = state_vector(target_velocity, "target_velocity", self._q)
+                vt_in[...] = state_vector(target_velocity, "target_velocity", self._q)
         code = self._c_step_io(handle)
         if code == 0:  # MPC3_OPTIMAL
             self._has_plan = True
