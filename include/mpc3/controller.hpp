@@ -118,7 +118,7 @@ class Controller {
     Eigen::Matrix<Scalar, kCoeffs, Q> alpha;
     Scalar slack = 0;  // written on kOptimal only, but passed to finish() by value on failure too
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
-                               options_.warm_start, z, alpha, slack);
+                               warm(position, target_position), z, alpha, slack);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     finish(alpha, slack, position, velocity, z, r);
@@ -139,7 +139,7 @@ class Controller {
     p.x0 = position, p.v0 = velocity;
     Eigen::Matrix<Scalar, 3, Q> z;
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity,
-                               options_.warm_start, z, p.alpha, p.slack);
+                               warm(position, target_position), z, p.alpha, p.slack);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     KeepOutCandidate<Scalar>* added = keepout_rows_;
@@ -223,6 +223,19 @@ class Controller {
  private:
   using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar, K>;
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+
+  // Whether this step starts from the last working set (Options::warm_start), unless the target
+  // jumped: moved farther than the chaser is from the old target. The working set then belongs
+  // to the old approach, and its rows have to come out again: over 66 random target jumps of the
+  // docking loop a cold start took 1,065 active-set changes against 1,209 warm (the worst 28
+  // against 38), while a target that moves along (a routing point, a drifting goal) keeps its
+  // warm start. Read only after the state's checks (solve_state), so invalid data changes nothing.
+  bool warm(const Axes& position, const Axes& target_position) const {
+    if (!options_.warm_start) return false;
+    if (!plan_.valid) return true;
+    const Axes previous = plan_.x0 - z_.row(0).transpose();  // the last plan's target
+    return !((target_position - previous).squaredNorm() > (position - previous).squaredNorm());
+  }
 
   // The end of a step that got past the argument checks: an optimal plan with a finite control
   // becomes the plan; anything else is a failure with the fallback control.

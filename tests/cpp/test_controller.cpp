@@ -240,6 +240,35 @@ void float_agrees_with_double() {
 
 }  // namespace
 
+// A target that jumps (farther than the chaser is from the old target) starts the step cold: the
+// same plan and iterations as a reset controller. A target that moves along keeps the warm start.
+void target_jump_starts_cold() {
+  static mpc3::Controller<3, 3> c, fresh;
+  const mpc3::Options<3> o = docking_options();
+  CHECK(c.configure(o) == mpc3::Status::kOptimal && fresh.configure(o) == mpc3::Status::kOptimal);
+  Eigen::Vector3d x(1.0, -0.6, 0.3), v(0, 0.01, 0), target(0, 0, 0);
+  for (int k = 0; k < 20; ++k) {  // on the way to the first target, limits active
+    const auto r = c.step(x, v, target);
+    x += 0.5 * v + 0.125 * r.control;
+    v += 0.5 * r.control;
+  }
+  // a small move of the target: warm (no active-set change), where a cold start needs some
+  target << 1e-3, 0, 0;
+  fresh.reset();
+  const auto near_cold = fresh.step(x, v, target);
+  const auto near = c.step(x, v, target);
+  CHECK(near.status == mpc3::Status::kOptimal && near_cold.status == mpc3::Status::kOptimal);
+  if (!CHECK(near.iterations < near_cold.iterations))
+    std::printf("    small move: %d iterations warm, %d cold\n", near.iterations, near_cold.iterations);
+  // a jump: the step is the cold one
+  target << 3, -3, 3;
+  fresh.reset();
+  const auto jump_cold = fresh.step(x, v, target);
+  const auto jump = c.step(x, v, target);
+  CHECK(jump.status == mpc3::Status::kOptimal);
+  CHECK(jump.iterations == jump_cold.iterations && jump.control == jump_cold.control);
+}
+
 int main() {
   // Sizes this file instantiates anyway (each new size costs about 25 s of make test's CPU
   // over its three builds); the C API's grid, which pytest steps, has the others.
@@ -252,5 +281,6 @@ int main() {
   invalid_input_changes_nothing();
   infeasible_is_reported_and_recovered();
   float_agrees_with_double();
+  target_jump_starts_cold();
   return check::summary("test_controller");
 }
