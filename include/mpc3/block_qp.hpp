@@ -240,9 +240,7 @@ class BlockQp {
     lo_[a] = lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
     hi_[a] = hi.cwiseProduct(scale).template cast<S>();
     for (int r = 0; r < RB; ++r) {  // the limits' own size (the tolerance of a row, not v0's)
-      const double lo_r = std::isfinite(lo(r)) ? std::fabs(lo(r)) : 0.0;
-      const double hi_r = std::isfinite(hi(r)) ? std::fabs(hi(r)) : 0.0;
-      limit_[a * RB + r] = S(std::fmax(lo_r, hi_r) * scale(r));
+      limit_[a * RB + r] = S(larger_finite_magnitude(lo(r), hi(r)) * scale(r));
     }
     set_slack_row_size();
   }
@@ -381,9 +379,9 @@ class BlockQp {
         }
         const S scale = row_scale_[a](r), shift = shift_[a](r) * z(1, a);
         const S lo = lo_[a](r) + shift, hi = hi_[a](r) + shift;  // -+inf stays
-        const S bound = std::fmax(std::isfinite(lo) ? std::fabs(lo) : S(0), std::isfinite(hi) ? std::fabs(hi) : S(0));
         const S tol = 10 * SolverTolerances<S>::feasibility * limit_[a * RB + r] +
-                      4 * eps * (S(NB + 2) * mag * scale + std::fabs(shift) + bound) + floor;
+                      4 * eps * (S(NB + 2) * mag * scale + std::fabs(shift) + larger_finite_magnitude(lo, hi)) +
+                      floor;
         value *= scale;
         if (value - hi > tol || lo - value > tol) return false;
       }

@@ -230,8 +230,7 @@ class DenseQp {
         const S t = a_[i * vars_ + j] * k * x[j];
         ax += t, mag += std::fabs(t);
       }
-      const S l = std::isfinite(lo[i]) ? std::fabs(lo[i]) : S(0), h = std::isfinite(hi[i]) ? std::fabs(hi[i]) : S(0);
-      const S tol = SolverTolerances<S>::feasibility * (l > h ? l : h) + rounding * mag;
+      const S tol = SolverTolerances<S>::feasibility * larger_finite_magnitude(lo[i], hi[i]) + rounding * mag;
       if (ax > hi[i] + tol || ax < lo[i] - tol || !std::isfinite(ax)) return false;
     }
     return true;

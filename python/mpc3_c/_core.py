@@ -130,9 +130,9 @@ class _StepBlock:
             raise MemoryError("Controller: the library could not allocate its step block")
         size = 5 * q + q * nodes + 2
         values = np.frombuffer(ffi.buffer(block, 8 * size), dtype=np.float64)
-        self.inputs = values[: 4 * q].reshape(4, q)  # position, velocity, target position, velocity
-        # one view per input row: row[...] = x skips the indexing of inputs[k] = x (0.1 µs each)
-        self.rows = tuple(self.inputs)
+        # position, velocity, target position, target velocity: one view per row (row[...] = x
+        # skips the indexing of inputs[k] = x, 0.1 µs each)
+        self.rows = tuple(values[: 4 * q].reshape(4, q))
         self.control = values[4 * q : 5 * q]
         self.alpha = values[5 * q : 5 * q + q * nodes].reshape(q, nodes)
         self.tail = values[5 * q + q * nodes :]  # slack, iterations
