@@ -61,11 +61,38 @@ Eigen::Matrix<double, Q, 1> state(fuzz::Input& in, double scale, bool& bad) {
   return x;
 }
 
+// Each axis's largest row norm in the solver's variables w = L' alpha (L L' = the axis's H):
+// |L^-1 c_r|, from the assembled QP (its H and rows do not depend on the state).
+template <int N, int Q, int K>
+Eigen::Matrix<double, Q, 1> row_norms_in_w(const mpc3::Controller<N, Q, double, K>& c) {
+  using C = mpc3::Controller<N, Q, double, K>;
+  constexpr int nv = C::kVariables, NB = C::kCoeffs, RB = C::kRowsPerAxis;
+  static double H[nv * nv], A[C::kMaxRows * nv];
+  const Eigen::Matrix<double, Q, 1> zero = Eigen::Matrix<double, Q, 1>::Zero();
+  c.assemble(zero, zero, zero, zero, H, nullptr, A, nullptr, nullptr, nullptr);
+  const Eigen::Map<const Eigen::Matrix<double, nv, nv, Eigen::RowMajor>> h(H);
+  const Eigen::Map<const Eigen::Matrix<double, C::kMaxRows, nv, Eigen::RowMajor>> rows(A);
+  Eigen::Matrix<double, Q, 1> norms = Eigen::Matrix<double, Q, 1>::Zero();
+  for (int a = 0; a < Q; ++a) {
+    const Eigen::LLT<Eigen::Matrix<double, NB, NB>> llt(h.template block<NB, NB>(a * NB, a * NB));
+    for (int r = 0; r < RB; ++r) {
+      const Eigen::Matrix<double, NB, 1> cr = rows.template block<1, NB>(a * RB + r, a * NB).transpose();
+      norms(a) = std::fmax(norms(a), llt.matrixL().solve(cr).norm());
+    }
+  }
+  return norms;
+}
+
 // Worst excess over a hard limit (relative to the allowance): > 1 is a broken limit.
 // A limit of 0 (u_min = u_max = 0) has no size of its own: the solver polishes such a row until
 // its value is within the rounding of subnormal arithmetic, a few denorm_min, which after the
 // scaling of very large data (2^e) is a few denorm_min 2^e. (A floor of min_normal 2^e, 2^52
-// times larger, let a 1e-3 limit be broken by 5e-5 of it at |x| = 1e300.)
+// times larger, let a 1e-3 limit be broken by 5e-5 of it at |x| = 1e300.) That floor holds in
+// the solver's variables w after each row's normalisation, so in the original units it is the
+// row's norm in w times as large: 1e5 times the rows' own scales where H is nearly singular (the
+// fuzzer found it with a position weight of 2e-9 and no other weight, and a speed limit of 0:
+// plan speeds of 6e-317). Only a limit of 0 gets this floor; any other limit is held to 1e-8 of
+// itself, which the solver's relative tolerance meets.
 template <int N, int Q, int K>
 double hard_excess(const mpc3::Controller<N, Q, double, K>& c, const typename mpc3::Controller<N, Q, double, K>::Result& r,
                    double zmax) {
@@ -73,14 +100,20 @@ double hard_excess(const mpc3::Controller<N, Q, double, K>& c, const typename mp
   const auto& p = c.plan();
   static const mpc3::ChebyshevOperators<N, double> ops;
   const double h = o.horizon / 2, eps = std::numeric_limits<double>::epsilon();
-  const double floor = 1e6 * std::ldexp(std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(zmax)) *
-                       (1 + 1 / (h * h) + 1 / h + (o.control_period > 0 ? 1 / o.control_period : 0));
+  const double floor = 1e6 * std::ldexp(std::numeric_limits<double>::denorm_min(), mpc3::power_of_two_exponent(zmax));
+  const double row_scales = 1 + 1 / (h * h) + 1 / h + (o.control_period > 0 ? 1 / o.control_period : 0);
+  bool have_norms = false;
+  Eigen::Matrix<double, Q, 1> norms_in_w;
   double worst = 0;
   for (int a = 0; a < Q; ++a) {
     const double asum = p.alpha.col(a).cwiseAbs().sum();
     auto excess = [&](double value, double lo, double hi, double rounding) {
       const double scale = std::fmax(std::isfinite(lo) ? std::fabs(lo) : 0, std::isfinite(hi) ? std::fabs(hi) : 0);
-      const double allow = 1e-8 * scale + rounding + floor;
+      double allow = 1e-8 * scale + rounding + floor * row_scales;
+      if (scale == 0 && std::fmax(value - hi, lo - value) > allow) {  // a limit of 0: its floor in w
+        if (!have_norms) norms_in_w = row_norms_in_w(c), have_norms = true;
+        allow = rounding + floor * std::fmax(row_scales, norms_in_w(a));
+      }
       worst = std::fmax(worst, std::fmax(value - hi, lo - value) / allow);
     };
     const double ru = 1e4 * eps * (N + 2) * asum / (h * h), rv = 1e4 * eps * (N + 2) * (asum / h + std::fabs(p.v0(a)));
