@@ -78,7 +78,8 @@ class Controller {
     const typename Transcription::Ops ops;  // positions at the nodes: the keep-out rows' basis
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
     qp_.set_slack_penalty(double(o.slack_linear_weight));
-    if constexpr (K > 0) nodes_ = ops.nodes.template cast<Scalar>();
+    if constexpr (K > 0)
+      nodes_ << ops.gamma.template cast<Scalar>(), (ops.nodes.array() + 1).template cast<Scalar>();
     const double h = double(o.horizon) / 2, ts = double(o.control_period);
     const Eigen::Matrix<double, 1, kCoeffs> applied =
         o.sample_mean() ? (ops.beta_at(2 * ts / double(o.horizon) - 1) / (h * ts)).eval()
@@ -152,7 +153,7 @@ class Controller {
       for (int i = 0; i < wanted.size; ++i) {
         const auto& c = wanted.items[i];
         // g . (gamma_k alpha + h v0 (tau_k + 1) + x0 - r_o) >= s_thr, alpha terms on the left
-        const Vec3 offset = p.half_horizon * (nodes_(c.node) + 1) * velocity.template head<3>() +
+        const Vec3 offset = p.half_horizon * nodes_(c.node, kCoeffs) * velocity.template head<3>() +
                             position.template head<3>() - obstacle_at(scene, c.obstacle, c.node);
         const Scalar lo = keepout_.threshold - (c.g[0] * offset(0) + c.g[1] * offset(1) + c.g[2] * offset(2));
         added[qp_.num_coupled()] = c;
@@ -280,33 +281,30 @@ class Controller {
                            const KeepOutCandidate<Scalar>* added, int num_added,
                            KeepOutShortlist<Scalar, K>& wanted) {
     const Vec3 now = p.x0.template head<3>();
-    Vec3 at[kCoeffs];
-    bool evaluated = false;
+    NodePositions at, prev_at;
+    bool evaluated = false, prev_evaluated = false;
     for (int o = 0; o < scene.count; ++o) {
       const Pose<Scalar>& obstacle = scene.obstacle_poses[o];
       bool near = (now - obstacle.position).norm() <= keepout_.activation_radius;
       for (int k = 0; k < kCoeffs && scene.obstacle_paths && !near; ++k)
         near = (now - obstacle_at(scene, o, k)).norm() <= keepout_.activation_radius;
       if (!near) continue;
-      if (!evaluated) {
-        for (int k = 0; k < kCoeffs; ++k)
-          at[k] = p.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
-        evaluated = true;
-      }
+      if (!evaluated) at = node_positions(p), evaluated = true;
       for (int k = 0; k < kCoeffs; ++k) {
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
         const Pose<Scalar> there(obstacle_at(scene, o, k), obstacle.rotation);
         if (scene.obstacle_radii &&
-            (at[k] - there.position).norm() >=
+            (at.col(k) - there.position).norm() >=
                 keepout_.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
         // s and ds/dr only: no contact-point search (scale_factor's contact_point); warm from
         // the basis this node had last time against this obstacle.
-        const auto sf = scale_factor(*scene.chaser, Pose<Scalar>(at[k], scene.chaser_attitude),
-                                     scene.obstacles[o], there, keepout_.lp_iterations, false,
-                                     basis(node_bases_, o, k));
+        // (scene.valid() checked the bodies and rotations once for the step.)
+        const auto sf = detail::scale_factor_of_valid(
+            *scene.chaser, Pose<Scalar>(at.col(k), scene.chaser_attitude), scene.obstacles[o], there,
+            keepout_.lp_iterations, false, basis(node_bases_, o, k));
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
         if (!(sf.s < keepout_.threshold)) continue;
         KeepOutCandidate<Scalar> c;
@@ -315,10 +313,10 @@ class Controller {
         if (keepout_.from_previous_plan && plan_.valid) {
           // Linearise where the previous plan had this node, if that was farther out: its facet
           // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
-          const Vec3 prev = plan_.position(p.half_horizon * (nodes_(k) + 1)).template head<3>();
-          const auto sp = scale_factor(*scene.chaser, Pose<Scalar>(prev, scene.chaser_attitude),
-                                       scene.obstacles[o], there, keepout_.lp_iterations, false,
-                                       basis(previous_bases_, o, k));
+          if (!prev_evaluated) prev_at = node_positions(plan_), prev_evaluated = true;
+          const auto sp = detail::scale_factor_of_valid(
+              *scene.chaser, Pose<Scalar>(prev_at.col(k), scene.chaser_attitude), scene.obstacles[o],
+              there, keepout_.lp_iterations, false, basis(previous_bases_, o, k));
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }
@@ -327,6 +325,16 @@ class Controller {
       }
     }
     return Status::kOptimal;
+  }
+
+  // A plan's positions at its nodes, gamma_k alpha + h v0 (tau_k + 1) + x0 (every plan of this
+  // configuration has the same horizon, so the same nodes).
+  using NodePositions = Eigen::Matrix<Scalar, 3, kCoeffs>;
+  NodePositions node_positions(const Plan<N, Q, Scalar>& p) const {
+    NodePositions at = (nodes_.template leftCols<kCoeffs>() * p.alpha.template leftCols<3>()).transpose();
+    for (int k = 0; k < kCoeffs; ++k)
+      at.col(k) += p.half_horizon * nodes_(k, kCoeffs) * p.v0.template head<3>() + p.x0.template head<3>();
+    return at;
   }
 
   // The warm-start basis of the LP of obstacle o at node k (null beyond the kept obstacles).
@@ -355,8 +363,9 @@ class Controller {
   Plan<N, Q, Scalar> plan_;
   int plan_age_ = 0;  // failed steps since plan_ was made
   Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
-  // Keep-out only (a single unused entry without keep-out rows).
-  Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), 1> nodes_;
+  // Keep-out only (a single unused entry without keep-out rows): row k is gamma(tau_k), the
+  // position at node k from alpha, then tau_k + 1.
+  Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), (K > 0 ? kCoeffs + 1 : 1), Eigen::RowMajor> nodes_;
   KeepOutOptions<Scalar> keepout_;
   KeepOutCandidate<Scalar> keepout_rows_[K > 0 ? K : 1];
   // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the

@@ -397,35 +397,24 @@ class SmallLP {
 
 constexpr int kMaxEnumeratedActive = 8;  // C(8, 4) = 70 bases at most, each a 4 x 4 solve
 
-// s* and its gradients for a chaser and a target. With basis (in and out), the LP starts from
-// that basis if it is still optimal, and the optimal basis is written back (invalid after a
-// failure); the result is a function of the optimal basis, so it is the same, to the bit, with
-// or without a warm start. max_iterations bounds each LP (the main one
-// and, in the contact-set case, each of the four extent LPs). With contact_point = false the
-// contact-set centre is not searched (no extent LPs): s, z and ds/dr are the same, the witness
-// and ds/dphi are those of the LP's vertex (what the controller's keep-out rows need: they use
-// s and ds/dr only, and two boxes with parallel faces are the common case). Status: kOptimal; kInvalidData for
-// an invalid polytope (see Polytope::valid()), an invalid pose (non-finite, not a rotation, a
-// rejected quaternion) or max_iterations <= 0; kIterationLimit; kNumericalFailure if the
-// working rows become dependent or the final residual check fails. Only kOptimal fills s* and
-// the gradients (otherwise s and witness are NaN).
+namespace detail {
+
+// scale_factor for bodies, rotations and max_iterations the caller has checked (the controller
+// checks its KeepOutScene once per step; checking each rotation again cost a tenth of each LP).
+// The positions may be anything: a non-finite offset between them is kInvalidData.
 template <int Fc, int Ft, typename Scalar>
-ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chaser,
-                                               const Pose<Scalar>& pose_c,
-                                               const Polytope<Ft, Scalar>& target,
-                                               const Pose<Scalar>& pose_t,
-                                               int max_iterations = 100,
-                                               bool contact_point = true,
-                                               ScaleFactorBasis* basis = nullptr) {
+ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scalar>& chaser,
+                                                        const Pose<Scalar>& pose_c,
+                                                        const Polytope<Ft, Scalar>& target,
+                                                        const Pose<Scalar>& pose_t,
+                                                        int max_iterations, bool contact_point,
+                                                        ScaleFactorBasis* basis) {
   using S = Scalar;
   using Vec3 = Eigen::Matrix<S, 3, 1>;
   using Vec4 = Eigen::Matrix<S, 4, 1>;
   using Tol = ScaleFactorTolerances<S>;
   constexpr int M = Fc + Ft + 1;  // both bodies' faces and the s <= s* row of the extent LPs
   ScaleFactorResult<Fc, Ft, S> res;
-  if (!chaser.valid() || !target.valid() || !pose_c.valid() || !pose_t.valid() ||
-      max_iterations <= 0)
-    return res;
   const Vec3 rel = pose_t.position - pose_c.position;  // the origin is moved to r_c
   if (!rel.allFinite()) return res;
   const int nc = chaser.num_faces(), nt = target.num_faces();
@@ -644,6 +633,35 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chase
   res.ds_dphi_chaser = azc.cross(yc);
   res.ds_dphi_target = azt.cross(yt);
   return res;
+}
+
+}  // namespace detail
+
+// s* and its gradients for a chaser and a target. With basis (in and out), the LP starts from
+// that basis if it is still optimal, and the optimal basis is written back (invalid after a
+// failure); the result is a function of the optimal basis, so it is the same, to the bit, with
+// or without a warm start. max_iterations bounds each LP (the main one
+// and, in the contact-set case, each of the four extent LPs). With contact_point = false the
+// contact-set centre is not searched (no extent LPs): s, z and ds/dr are the same, the witness
+// and ds/dphi are those of the LP's vertex (what the controller's keep-out rows need: they use
+// s and ds/dr only, and two boxes with parallel faces are the common case). Status: kOptimal; kInvalidData for
+// an invalid polytope (see Polytope::valid()), an invalid pose (non-finite, not a rotation, a
+// rejected quaternion) or max_iterations <= 0; kIterationLimit; kNumericalFailure if the
+// working rows become dependent or the final residual check fails. Only kOptimal fills s* and
+// the gradients (otherwise s and witness are NaN).
+template <int Fc, int Ft, typename Scalar>
+ScaleFactorResult<Fc, Ft, Scalar> scale_factor(const Polytope<Fc, Scalar>& chaser,
+                                               const Pose<Scalar>& pose_c,
+                                               const Polytope<Ft, Scalar>& target,
+                                               const Pose<Scalar>& pose_t,
+                                               int max_iterations = 100,
+                                               bool contact_point = true,
+                                               ScaleFactorBasis* basis = nullptr) {
+  if (!chaser.valid() || !target.valid() || !pose_c.valid() || !pose_t.valid() ||
+      max_iterations <= 0)
+    return ScaleFactorResult<Fc, Ft, Scalar>();
+  return detail::scale_factor_of_valid(chaser, pose_c, target, pose_t, max_iterations,
+                                       contact_point, basis);
 }
 
 }  // namespace mpc3

@@ -239,6 +239,40 @@ void rows_are_conservative() {
   CHECK(worst_s >= -1e-9);
 }
 
+// With one pass, each row's s is the scale factor at its node of the plan solved without
+// keep-out rows: the controller's own evaluation of the nodes' positions (node_positions) agrees
+// with Plan::position on a controller without keep-out, which solves the same QP.
+void rows_are_found_at_the_plans_nodes() {
+  Scene<double> sc({0.3, 0.32, 0}, rot_z<double>(20), rot_z<double>(-10));
+  C4 c;
+  mpc3::Controller<3, 3> plain;
+  c.configure(docking_options<C4>());
+  plain.configure(docking_options<mpc3::Controller<3, 3>>());
+  auto ko = enabled();
+  ko.passes = 1;
+  c.set_keepout(ko);
+  Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero();
+  const Vec3<double> goal(0.6, 0.6, 0);
+  int rows_checked = 0;
+  double worst = 0;
+  for (int k = 0; k < 300; ++k) {
+    const auto r = c.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
+    CHECK(plain.step(x, v, goal).status == mpc3::Status::kOptimal);
+    const auto& p = plain.plan();
+    for (int i = 0; i < r.keepout_rows; ++i) {
+      const auto& row = c.keepout_row(i);
+      const double t = p.half_horizon * (std::cos((row.node + 0.5) * 3.14159265358979323846 / 4) + 1);
+      worst = std::fmax(worst, std::fabs(row.s - sc.s_at(p.position(t))));
+      ++rows_checked;
+    }
+    x += v * 0.5 + 0.125 * r.control;
+    v += 0.5 * r.control;
+  }
+  std::printf("rows checked %d: worst |s of the row - s at the plan's node| %.3g\n", rows_checked, worst);
+  CHECK(rows_checked > 20);
+  CHECK(worst <= 1e-9);
+}
+
 // Warm-started keep-out steps give the plans of cold ones.
 void warm_equals_cold() {
   Scene<double> sc({0.3, 0.32, 0}, Mat3<double>::Identity(), Mat3<double>::Identity());
@@ -464,6 +498,7 @@ int main() {
   avoids_obstacle_on_straight_path();
   two_obstacles();
   rows_are_conservative();
+  rows_are_found_at_the_plans_nodes();
   warm_equals_cold();
   capacity_keeps_the_most_critical();
   switches();
