@@ -429,15 +429,14 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
 
   detail::SmallLP<M, S> lp;
   lp.rows = nc + nt;
-  for (int j = 0; j < nc; ++j) {
-    const Vec3 n = Rc * Ac.row(j).transpose();
-    lp.g.row(j) << n(0), n(1), n(2), -bc(j);
-    lp.h(j) = 0;
-  }
+  // The faces' normals in the world frame, each body's at once (row j: A_j R'); the target's
+  // rows follow the chaser's faces, overwriting the zero rows beyond them.
+  lp.g.template topLeftCorner<Fc, 3>() = Ac * Rc.transpose();
+  lp.g.template block<Ft, 3>(nc, 0) = At * Rt.transpose();
+  for (int j = 0; j < nc; ++j) lp.g(j, 3) = -bc(j), lp.h(j) = 0;
   for (int j = 0; j < nt; ++j) {
-    const Vec3 n = Rt * At.row(j).transpose();
-    lp.g.row(nc + j) << n(0), n(1), n(2), -bt(j);
-    lp.h(nc + j) = n.dot(rel);
+    lp.g(nc + j, 3) = -bt(j);
+    lp.h(nc + j) = lp.g.row(nc + j).template head<3>().dot(rel);
   }
   lp.prepare();
 
@@ -503,21 +502,20 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
     lmax = lp.lambda[i] > lmax ? lp.lambda[i] : lmax;
     lmin = lp.lambda[i] < lmin ? lp.lambda[i] : lmin;
   }
+  // With it, the rows active at the vertex.
   constexpr S kStationary = 100 * Tol::feasibility;  // of |c| = 1
-  {
-    bool ok = std::isfinite(sstar) && sstar > 0 && lmin >= -Tol::dual * lmax &&
-              lp.stationarity() <= kStationary;
-    for (int j = 0; j < lp.rows && ok; ++j) ok = lp.slack(j) >= -10 * lp.tol(j);
-    if (!ok) {
-      res.status = Status::kNumericalFailure;
-      return res;
-    }
-  }
-
-  // Rows active at the vertex.
   int act[M], na = 0;
-  for (int j = 0; j < lp.rows; ++j)
-    if (lp.slack(j) <= Tol::active * (1 + std::fabs(lp.h(j)))) act[na++] = j;
+  bool checked = std::isfinite(sstar) && sstar > 0 && lmin >= -Tol::dual * lmax &&
+                 lp.stationarity() <= kStationary;
+  for (int j = 0; j < lp.rows && checked; ++j) {
+    const S slack = lp.slack(j);
+    checked = slack >= -10 * lp.tol(j);
+    if (slack <= Tol::active * (1 + std::fabs(lp.h(j)))) act[na++] = j;
+  }
+  if (!checked) {
+    res.status = Status::kNumericalFailure;
+    return res;
+  }
 
   // Non-unique dual: average the distinct optimal basic duals at this vertex.
   if (na > 4 && na <= kMaxEnumeratedActive) {
