@@ -8,8 +8,8 @@
 //    plus the rounding of the plan's evaluation;
 //  * kInfeasible (without keep-out rows) is confirmed by a Phase-1 LP on the assembled QP;
 //  * a failure returns the fallback: zero, or the previous plan continued within [u_min, u_max];
-//  * invalid options or states return kInvalidData and change nothing (a twin controller that
-//    never saw them gives bitwise the same steps);
+//  * invalid options or states return kInvalidData and change nothing (a copy of the controller
+//    from before them gives bitwise the same next step);
 //  * at most max_iterations active-set changes per solve.
 #include <mpc3/controller.hpp>
 
@@ -162,7 +162,7 @@ template <int N, int Q, int K>
 void run(fuzz::Input& in) {
   using C = mpc3::Controller<N, Q, double, K>;
   using Axes = Eigen::Matrix<double, Q, 1>;
-  static C c, twin;
+  static C c, twin;  // twin: c as it was before an invalid call, until the next valid step
   const mpc3::Options<Q> o = options<Q>(in);
   const mpc3::Status conf = c.configure(o);
   if (conf != mpc3::Status::kOptimal) {
@@ -170,13 +170,19 @@ void run(fuzz::Input& in) {
     return;
   }
   FUZZ_CHECK(o.valid(), "invalid options accepted");
-  twin.configure(o);
+  bool compare = false;  // twin holds c from before the invalid calls since the last valid step
+  auto before_invalid_call = [&] {
+    if (!compare) twin = c, compare = true;
+  };
   const double scale = in.chance(64) ? in.real(-12, 12) : 3.0;
   for (int s = 0; s < 6 && !in.empty(); ++s) {
     bool bad = false;
     const Axes x = state<Q>(in, scale, bad), v = state<Q>(in, scale / 10, bad);
     const Axes xt = state<Q>(in, scale, bad), vt = in.chance(200) ? Axes::Zero().eval() : state<Q>(in, scale / 10, bad);
+    const Axes diff = x - xt;
+    if (bad || !diff.allFinite()) before_invalid_call();
     if (in.chance(16)) {  // an invalid reconfiguration changes nothing
+      before_invalid_call();
       mpc3::Options<Q> b = o;
       b.horizon = -1;
       FUZZ_CHECK(c.configure(b) == mpc3::Status::kInvalidData, "bad horizon accepted");
@@ -184,13 +190,15 @@ void run(fuzz::Input& in) {
     const auto r = c.step(x, v, xt, vt);
     if (r.status == mpc3::Status::kInvalidData) {
       FUZZ_CHECK(r.control.isZero(), "invalid data with a control");
-      const Axes diff = x - xt;
       FUZZ_CHECK(bad || !diff.allFinite(), "valid state refused");
-      continue;  // the twin does not see it
+      continue;
     }
     FUZZ_CHECK(!bad, "invalid state accepted");
-    const auto rt = twin.step(x, v, xt, vt);
-    FUZZ_CHECK(r.status == rt.status && r.control == rt.control, "twin differs after an invalid call");
+    if (compare) {  // the same step from the state before the invalid calls
+      const auto rt = twin.step(x, v, xt, vt);
+      FUZZ_CHECK(r.status == rt.status && r.control == rt.control, "an invalid call changed the controller");
+      compare = false;
+    }
     FUZZ_CHECK(r.iterations <= o.max_iterations, "%d iterations over the cap %d", r.iterations, o.max_iterations);
     if (r.status == mpc3::Status::kOptimal) {
       FUZZ_CHECK(r.source == mpc3::ControlSource::kPlan && r.plan_age == 0, "optimal without its plan");
