@@ -98,11 +98,15 @@ long double brute_force_s(const Poly& c, const mpc3::Pose<double>& pc, const Pol
           if (singular) continue;
           L x[4];
           for (int k = 0; k < 4; ++k) x[k] = M[k][4] / M[k][k];
+          // Feasible to the rounding of each row's own terms (long double: 1e-12 of them leaves
+          // room for a condition of 1e7). An absolute tolerance (it was 1e-9) accepts vertices
+          // that are not feasible when a row's terms are small: a target face with b = 1.3e-3
+          // at an offset of 1.6e-7 broken by 6.6e-10 gave s = 5.5e-7 for the true 1.05e-6.
           bool feasible = true;
           for (int r = 0; r < m && feasible; ++r) {
-            L v = -h[r];
-            for (int k = 0; k < 4; ++k) v += g[r][k] * x[k];
-            feasible = v <= 1e-9L * (1 + std::fabs(h[r]) + std::fabs(x[3]));
+            L v = -h[r], size = std::fabs(h[r]);
+            for (int k = 0; k < 4; ++k) v += g[r][k] * x[k], size += std::fabs(g[r][k] * x[k]);
+            feasible = v <= 1e-12L * size;
           }
           if (feasible && x[3] < best) best = x[3];
         }
