@@ -211,7 +211,8 @@ class BlockQp {
       lower_transpose_solve(l.data(), NB, NB, e.data());
       rinv_t.col(k) = e;
     }
-    rinv_t_[a] = rinv_t.template cast<S>();
+    for (int i = 0, k = 0; i < NB; ++i)  // upper triangular: its rows from the diagonal on
+      for (int j = i; j < NB; ++j) rinv_t_[a][k++] = S(rinv_t(i, j));
     Eigen::Matrix<double, NB, 3> vz = p.F;
     for (int k = 0; k < 3; ++k) lower_solve(l.data(), NB, NB, vz.col(k).data());
     vz_[a] = vz.template cast<S>();
@@ -349,8 +350,15 @@ class BlockQp {
     if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
     const S up = std::ldexp(S(1), e);
-    for (int a = 0; a < Q; ++a)  // alpha = L^-T w
-      alpha.col(a) = rinv_t_[a].lazyProduct(Eigen::Map<const Coeffs>(w + a * NB)) * up;
+    for (int a = 0; a < Q; ++a) {  // alpha = L^-T w
+      const S* u = rinv_t_[a];
+      const S* wa = w + a * NB;
+      for (int i = 0; i < NB; ++i) {
+        S sum = 0;
+        for (int j = i; j < NB; ++j) sum += *u++ * wa[j];
+        alpha(i, a) = sum * up;
+      }
+    }
     slack = w[Rows::kSlack] * up / sqrt_rho_;
     if (!alpha.allFinite() || !std::isfinite(slack) || (any_hard_ && !hard_rows_hold(alpha, z, e))) {
       solver_.reset();
@@ -406,7 +414,7 @@ class BlockQp {
   Eigen::Matrix<S, RB, NB, kRowMajor<NB>> c_;  // the rows on alpha, as transcribed (every axis)
   bool hard_[Q] = {};                           // axis a has a row with softness 0
   bool any_hard_ = false;
-  Eigen::Matrix<S, NB, NB, Eigen::RowMajor> rinv_t_[Q];
+  S rinv_t_[Q][NB * (NB + 1) / 2];  // L^-T per axis, upper triangular, packed by rows
   Eigen::Matrix<S, NB, 3> vz_[Q];
   Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
   Eigen::Matrix<S, RB, 1> row_scale_[Q];  // 1 / each row's norm before normalising (set_bounds)
