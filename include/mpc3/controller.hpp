@@ -22,6 +22,8 @@
 #include "plan.hpp"
 #include "status.hpp"
 
+#include <type_traits>
+
 namespace mpc3 {
 
 // Where a step's control comes from.
@@ -79,7 +81,7 @@ class Controller {
     for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
     qp_.set_slack_penalty(double(o.slack_linear_weight));
     if constexpr (K > 0)
-      nodes_ << ops.gamma.template cast<Scalar>(), (ops.nodes.array() + 1).template cast<Scalar>();
+      ko_.nodes << ops.gamma.template cast<Scalar>(), (ops.nodes.array() + 1).template cast<Scalar>();
     const double h = double(o.horizon) / 2, ts = double(o.control_period);
     const Eigen::Matrix<double, 1, kCoeffs> applied =
         o.sample_mean() ? (ops.beta_at(2 * ts / double(o.horizon) - 1) / (h * ts)).eval()
@@ -143,7 +145,7 @@ class Controller {
                                warm(position, target_position), z, p.alpha, p.slack);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
-    KeepOutCandidate<Scalar>* added = keepout_rows_;
+    KeepOutCandidate<Scalar>* added = ko_.rows;
     for (int pass = 0; pass < keepout_.passes && r.status == Status::kOptimal; ++pass) {
       KeepOutShortlist<Scalar, K> wanted;
       wanted.capacity = K - qp_.num_coupled();
@@ -153,7 +155,7 @@ class Controller {
       for (int i = 0; i < wanted.size; ++i) {
         const auto& c = wanted.items[i];
         // g . (gamma_k alpha + h v0 (tau_k + 1) + x0 - r_o) >= s_thr, alpha terms on the left
-        const Vec3 offset = p.half_horizon * nodes_(c.node, kCoeffs) * velocity.template head<3>() +
+        const Vec3 offset = p.half_horizon * ko_.nodes(c.node, kCoeffs) * velocity.template head<3>() +
                             position.template head<3>() - obstacle_at(scene, c.obstacle, c.node);
         const Scalar lo = keepout_.threshold - (c.g[0] * offset(0) + c.g[1] * offset(1) + c.g[2] * offset(2));
         added[qp_.num_coupled()] = c;
@@ -170,7 +172,14 @@ class Controller {
   // Keep-out row i < num_keepout_rows() of the last step: the obstacle, the node, s there before
   // the re-solve, and the gradient g of the row g . (r(tau_node) - r_o) >= s_thr.
   int num_keepout_rows() const { return qp_.num_coupled(); }
-  const KeepOutCandidate<Scalar>& keepout_row(int i) const { return keepout_rows_[i]; }
+  const KeepOutCandidate<Scalar>& keepout_row(int i) const {
+    if constexpr (K > 0) {
+      return ko_.rows[i];
+    } else {
+      static const KeepOutCandidate<Scalar> none;  // no row to name (num_keepout_rows() is 0)
+      return none;
+    }
+  }
 
   // Keep-out options (keepout.hpp); kInvalidData (nothing changed) if they are invalid or
   // enabled without row capacity (K = 0).
@@ -304,7 +313,7 @@ class Controller {
         // (scene.valid() checked the bodies and rotations once for the step.)
         const auto sf = detail::scale_factor_of_valid(
             *scene.chaser, Pose<Scalar>(at.col(k), scene.chaser_attitude), scene.obstacles[o], there,
-            keepout_.lp_iterations, false, basis(node_bases_, o, k));
+            keepout_.lp_iterations, false, basis(ko_.node_bases, o, k));
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
         if (!(sf.s < keepout_.threshold)) continue;
         KeepOutCandidate<Scalar> c;
@@ -316,7 +325,7 @@ class Controller {
           if (!prev_evaluated) prev_at = node_positions(plan_), prev_evaluated = true;
           const auto sp = detail::scale_factor_of_valid(
               *scene.chaser, Pose<Scalar>(prev_at.col(k), scene.chaser_attitude), scene.obstacles[o],
-              there, keepout_.lp_iterations, false, basis(previous_bases_, o, k));
+              there, keepout_.lp_iterations, false, basis(ko_.previous_bases, o, k));
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }
@@ -331,9 +340,9 @@ class Controller {
   // configuration has the same horizon, so the same nodes).
   using NodePositions = Eigen::Matrix<Scalar, 3, kCoeffs>;
   NodePositions node_positions(const Plan<N, Q, Scalar>& p) const {
-    NodePositions at = (nodes_.template leftCols<kCoeffs>() * p.alpha.template leftCols<3>()).transpose();
+    NodePositions at = (ko_.nodes.template leftCols<kCoeffs>() * p.alpha.template leftCols<3>()).transpose();
     for (int k = 0; k < kCoeffs; ++k)
-      at.col(k) += p.half_horizon * nodes_(k, kCoeffs) * p.v0.template head<3>() + p.x0.template head<3>();
+      at.col(k) += p.half_horizon * ko_.nodes(k, kCoeffs) * p.v0.template head<3>() + p.x0.template head<3>();
     return at;
   }
 
@@ -363,14 +372,18 @@ class Controller {
   Plan<N, Q, Scalar> plan_;
   int plan_age_ = 0;  // failed steps since plan_ was made
   Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
-  // Keep-out only (a single unused entry without keep-out rows): row k is gamma(tau_k), the
-  // position at node k from alpha, then tau_k + 1.
-  Eigen::Matrix<Scalar, (K > 0 ? kCoeffs : 1), (K > 0 ? kCoeffs + 1 : 1), Eigen::RowMajor> nodes_;
   KeepOutOptions<Scalar> keepout_;
-  KeepOutCandidate<Scalar> keepout_rows_[K > 0 ? K : 1];
-  // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the
-  // previous plan's.
-  ScaleFactorBasis node_bases_[kWarmObstacles][kCoeffs], previous_bases_[kWarmObstacles][kCoeffs];
+  // What keep-out rows need between steps; nothing without them (K = 0: 160 B less at <3,3>).
+  struct KeepOutState {
+    // Row k: gamma(tau_k), the position at node k from alpha, then tau_k + 1.
+    Eigen::Matrix<Scalar, kCoeffs, kCoeffs + 1, Eigen::RowMajor> nodes;
+    KeepOutCandidate<Scalar> rows[K > 0 ? K : 1];  // the last step's rows
+    // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the
+    // previous plan's.
+    ScaleFactorBasis node_bases[kWarmObstacles][kCoeffs], previous_bases[kWarmObstacles][kCoeffs];
+  };
+  struct NoKeepOutState {};
+  std::conditional_t<(K > 0), KeepOutState, NoKeepOutState> ko_;
   // The applied control from alpha, physical: T(-1) / h^2, or beta(tau_s) / (h Ts) (sample mean).
   Eigen::Matrix<Scalar, 1, kCoeffs> applied_;
 };
