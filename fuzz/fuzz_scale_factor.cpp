@@ -98,15 +98,21 @@ long double brute_force_s(const Poly& c, const mpc3::Pose<double>& pc, const Pol
           if (singular) continue;
           L x[4];
           for (int k = 0; k < 4; ++k) x[k] = M[k][4] / M[k][k];
-          // Feasible to the rounding of each row's own terms (long double: 1e-12 of them leaves
-          // room for a condition of 1e7). An absolute tolerance (it was 1e-9) accepts vertices
-          // that are not feasible when a row's terms are small: a target face with b = 1.3e-3
-          // at an offset of 1.6e-7 broken by 6.6e-10 gave s = 5.5e-7 for the true 1.05e-6.
+          // Feasible to the rounding of the vertex: x is off by up to cond eps |x|_inf (long
+          // double: 1e-12 leaves room for a condition of 1e7), which moves row r by
+          // sum_k |g_rk| of that. An absolute tolerance (it was 1e-9) accepted vertices that are
+          // not feasible when a row's terms are small (a target face with b = 1.3e-3 at an
+          // offset of 1.6e-7 broken by 6.6e-10 gave s = 5.5e-7 for the true 1.05e-6); one
+          // relative to the row's own terms, sum_k |g_rk x_k|, rejected the true vertex when
+          // that row's terms were small and x's rounding came from the others (a chaser face
+          // with b = 2e-10 off by 1.2e-19 in a vertex of size 13.6: s 2.3e-5 too large).
+          L xmax = 0;
+          for (int k = 0; k < 4; ++k) xmax = std::fmax(xmax, std::fabs(x[k]));
           bool feasible = true;
           for (int r = 0; r < m && feasible; ++r) {
-            L v = -h[r], size = std::fabs(h[r]);
-            for (int k = 0; k < 4; ++k) v += g[r][k] * x[k], size += std::fabs(g[r][k] * x[k]);
-            feasible = v <= 1e-12L * size;
+            L v = -h[r], size = 0;
+            for (int k = 0; k < 4; ++k) v += g[r][k] * x[k], size += std::fabs(g[r][k]);
+            feasible = v <= 1e-12L * (std::fabs(h[r]) + size * xmax);
           }
           if (feasible && x[3] < best) best = x[3];
         }
