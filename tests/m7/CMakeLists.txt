@@ -56,8 +56,8 @@ if(MPC3_M7_DEMO_FAILURE)
 endif()
 
 # Instruction-count guard: Controller<3,3> double on bench/m7's closed loop (400 steps, horizon
-# 10 s, control period 0.5 s), exact guest instructions under -icount, against the committed
-# baseline (instruction_baseline.txt; +10 % fails). Update the baseline with the figures this
+# 10 s, control period 0.5 s), exact guest instructions under -icount and the controller's
+# sizeof, against the committed baseline (instruction_baseline.txt; +10 % fails). Update the baseline with the figures this
 # test prints after a change that is meant to cost more, or after an improvement.
 mpc3_qemu_executable(m7_guard_ctl_3_3 ${PROJECT_SOURCE_DIR}/bench/m7/bench_m7.cpp)
 target_compile_definitions(m7_guard_ctl_3_3 PRIVATE MPC3_BENCH_KIND=1 MPC3_BENCH_N=3 MPC3_BENCH_Q=3

@@ -2,8 +2,8 @@
 # instruction per ns of virtual time: the counts are exact and repeatable, not timings) and fails
 # when a figure rises more than PERMILLE (100 per mille: 10 %) over the committed baseline.
 #   cmake -DEMULATOR=<cmd|arg|...> -DIMAGE=<elf> -DBASELINE=<file> [-DPERMILLE=100] -P instruction_guard.cmake
-# The baseline file holds lines "<key> <instructions>" for keys of the image's BENCH line
-# (warm_mean_instructions, warm_worst_instructions, ...). A figure well below its baseline is
+# The baseline file holds lines "<key> <value>" for keys of the image's BENCH line
+# (warm_mean_instructions, warm_worst_instructions, sizeof, ...). A figure well below its baseline is
 # reported, so that the baseline can be lowered after an improvement.
 if(NOT DEFINED PERMILLE)
   set(PERMILLE 100)
@@ -37,14 +37,14 @@ foreach(entry IN LISTS entries)
   string(REGEX REPLACE "\\..*" "" now_int "${now}")
   math(EXPR percent "(${now_int} - ${base}) * 1000 / ${base}")
   if(now_int GREATER limit)
-    message("${key}: ${now_int} instructions against the baseline ${base} (+${percent} per mille): over the limit ${limit}")
+    message("${key}: ${now_int} against the baseline ${base} (+${percent} per mille): over the limit ${limit}")
     set(failed 1)
   elseif(now_int LESS_EQUAL "${base}")
-    message("${key}: ${now_int} instructions, baseline ${base} (${percent} per mille)")
+    message("${key}: ${now_int}, baseline ${base} (${percent} per mille)")
   else()
-    message("${key}: ${now_int} instructions, baseline ${base} (+${percent} per mille, within the tolerance)")
+    message("${key}: ${now_int}, baseline ${base} (+${percent} per mille, within the tolerance)")
   endif()
 endforeach()
 if(failed)
-  message(FATAL_ERROR "instruction counts rose more than the tolerance over ${BASELINE}")
+  message(FATAL_ERROR "a figure rose more than the tolerance over ${BASELINE}")
 endif()
