@@ -530,6 +530,33 @@ void test_ill_conditioned_dual() {
   }
 }
 
+// A sliver chaser (fuzz_scale_factor, 2026-12-22: three nearly parallel faces, one face of
+// b = 2e-10) far from a box: s is the value of the LP enumerated in exact rational arithmetic
+// over the same data (the harness's long-double brute force, not mpc3, was 2.3e-5 off there).
+void test_sliver_chaser() {
+  using Small = mpc3::Polytope<6>;
+  const double a[18] = {0.57735005402635797, 0.57735005402635797, 0.57735069951592077,
+                        0.57735027573292885, 0.57735026591797423, 0.57735026591797423,
+                        0.57735026591797423, 0.57735027573292885, 0.57735026591797423,
+                        0.57735026591797423, 0.57735026591797423, 0.57735027573292885,
+                        9.9999999999999986e-09, 0.99999999999999978, -5.3000000009301577e-10,
+                        -0.57735026918962573, -0.57735026918962573, -0.57735026918962573};
+  const double b[6] = {0.33163855227609529, 5.7735027082545156e-06, 5.7735027082545156e-06,
+                       5.7735027082545156e-06, 2.0249999996981931e-10, 0.22059137636406773};
+  Mat3 rc, rt;
+  rc << -0.44419486327722169, 0.0045794779261471019, -0.89591849619262509,
+      -0.89591849619262509, 0.0028409178576016547, 0.44420938459883075,
+      0.0045794779261471019, 0.99998547867839094, 0.0028409178576016547;
+  rt << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  const Small chaser = Small::from_halfspaces(a, b, 6);
+  const Small target = Small::box(Vec3::Constant(0.2382352940738201));
+  const Pose pc(Vec3::Constant(-1.2470588237047195), rc), pt(Vec3::Constant(1.9999999990686774), rt);
+  CHECK(chaser.valid() && pc.valid() && pt.valid());
+  const auto r = mpc3::scale_factor(chaser, pc, target, pt);
+  CHECK(r.status == mpc3::Status::kOptimal);
+  CHECK_NEAR(r.s, 13.629629617463591, 1e-11);
+}
+
 // Median time of one solve (with gradients) for two unit cubes in random poses, batches of 64.
 template <int Cap>
 double time_cubes(int& iters) {
@@ -617,6 +644,7 @@ int main() {
   test_finite_differences();
   test_degenerate();
   test_ill_conditioned_dual();
+  test_sliver_chaser();
   test_no_heap();
   test_warm_start();
   time_solves();
