@@ -220,7 +220,7 @@ void rows_are_conservative() {
     const double allowance = ko.softness * p.slack;
     for (int i = 0; i < r.keepout_rows; ++i) {
       const auto& row = c.keepout_row(i);
-      const double t = p.half_horizon * (std::cos((row.node + 0.5) * 3.14159265358979323846 / 4) + 1);
+      const double t = p.half_horizon * (mpc3::cheb::node(row.node, C4::kCoeffs) + 1);
       const Vec3<double> d = p.position(t) - sc.obstacle_pose.position;
       const Vec3<double> g(row.g[0], row.g[1], row.g[2]);
       const double held = g.dot(d) - (ko.threshold - allowance);  // >= 0: the row holds
@@ -261,7 +261,7 @@ void rows_are_found_at_the_plans_nodes() {
     const auto& p = plain.plan();
     for (int i = 0; i < r.keepout_rows; ++i) {
       const auto& row = c.keepout_row(i);
-      const double t = p.half_horizon * (std::cos((row.node + 0.5) * 3.14159265358979323846 / 4) + 1);
+      const double t = p.half_horizon * (mpc3::cheb::node(row.node, C4::kCoeffs) + 1);
       worst = std::fmax(worst, std::fabs(row.s - sc.s_at(p.position(t))));
       ++rows_checked;
     }
