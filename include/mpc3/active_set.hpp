@@ -186,8 +186,8 @@ class ActiveSetSolver {
         int blk = -1;
         S t = 0;
         for (int k = 0; k < num_active_; ++k) {
-          if (side_[k] == 0 || ray_[k] >= 0) continue;
-          const S tk = -lambda_[k] / ray_[k];
+          if (side_[k] == 0 || ray()[k] >= 0) continue;
+          const S tk = -lambda_[k] / ray()[k];
           if (blk < 0 || tk < t) t = tk, blk = k;
         }
         if (blk < 0) {
@@ -197,7 +197,7 @@ class ActiveSetSolver {
           skip_search = true;
           break;
         }
-        for (int k = 0; k < num_active_; ++k) lambda_[k] += t * ray_[k];
+        for (int k = 0; k < num_active_; ++k) lambda_[k] += t * ray()[k];
         lambda_new += t;
         degenerate_run = t > 0 ? 0 : degenerate_run + 1;
         remove(blk);
@@ -330,7 +330,7 @@ class ActiveSetSolver {
   bool farkas(const Rows& rows, const S* lo, const S* hi, int row, int side) {
     if (rows.sides_differ(row)) return false;
     for (int k = 0; k < num_active_; ++k)
-      if (side_[k] != 0 && ray_[k] > 0 && rows.sides_differ(row_[k])) return false;
+      if (side_[k] != 0 && ray()[k] > 0 && rows.sides_differ(row_[k])) return false;
     const int s = side == 0 ? 1 : side;
     S beta = bound_of(s, lo[row], hi[row]), size = std::fabs(beta);
     S length = 1 / rows.inv_norm(row);
@@ -345,10 +345,10 @@ class ActiveSetSolver {
     rows.axpy(row, s, 1, u_);
     for (int k = 0; k < num_active_; ++k) {
       const int sk = side_[k] == 0 ? 1 : side_[k];
-      const S b = ray_[k] * bound_of(sk, lo[row_[k]], hi[row_[k]]);
+      const S b = ray()[k] * bound_of(sk, lo[row_[k]], hi[row_[k]]);
       beta += b, size += std::fabs(b);
-      rows.axpy(row_[k], sk, ray_[k], u_);
-      length += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
+      rows.axpy(row_[k], sk, ray()[k], u_);
+      length += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
     }
     S r = 0, r1 = 0;
     for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j])), r1 += std::fabs(u_[j]);
@@ -357,11 +357,15 @@ class ActiveSetSolver {
     return r <= noise && (side == 0 ? std::fabs(beta) : -beta) > proven;
   }
 
+  // A failed append's ray is kept in lambda_star_'s storage: it is used before the next KKT
+  // solve writes lambda*, never beside it (one per-member vector fewer).
+  S* ray() { return lambda_star_; }
+
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
   S L(int i, int j) const { return l_[i * (i - 1) / 2 + j]; }
 
   // Append (row, side) to W, extending L D L'. If the entering row is (numerically) dependent on W,
-  // W is left unchanged, ray_ holds p with e_new = -sum_k ray_k e_k, and false is returned.
+  // W is left unchanged, ray() holds p with e_new = -sum_k p_k e_k, and false is returned.
   bool append(const Rows& rows, int row, int side) {
     const int m = num_active_;
     const int s = side == 0 ? 1 : side;
@@ -372,9 +376,9 @@ class ActiveSetSolver {
     for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
     const bool full = m >= rows.vars();
     if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) {
-      for (int k = 0; k < m; ++k) ray_[k] = work_[k];
-      backward(ray_);  // G^-1 r = L^-T D^-1 y
-      for (int k = 0; k < m; ++k) ray_[k] = -ray_[k];
+      for (int k = 0; k < m; ++k) ray()[k] = work_[k];
+      backward(ray());  // G^-1 r = L^-T D^-1 y
+      for (int k = 0; k < m; ++k) ray()[k] = -ray()[k];
       // A small pivot is a difference of nearly equal terms whose rounding grows with the
       // conditioning of W: it let a tenth row into a 9-dimensional span (multipliers 1e16,
       // a wrong "optimum"). The distance of e_new from span(W) computed as a vector,
@@ -387,8 +391,8 @@ class ActiveSetSolver {
         rows.axpy(row, s, 1, u_);
         S size = std::sqrt(nrm);
         for (int k = 0; k < m; ++k) {
-          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray_[k], u_);
-          size += std::fabs(ray_[k]) / rows.inv_norm(row_[k]);
+          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray()[k], u_);
+          size += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
         }
         pivot = 0;
         for (int j = 0; j < rows.vars(); ++j) pivot += u_[j] * u_[j];
@@ -655,7 +659,6 @@ class ActiveSetSolver {
   S lambda_star_[kMaxActive];
   S y_[kMaxActive];  // L^-1 (-d_W) for the first y_valid_ members (solve_kkt)
   int y_valid_ = 0;
-  S ray_[kMaxActive];
   S work_[kMaxActive];
   S d_[kMaxActive];
   S vdot_[kMaxActive];  // e_k . v of each member: the shift of its bound in u
