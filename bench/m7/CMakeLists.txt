@@ -5,14 +5,16 @@
 #   m7_bench_dmpc_<P>_<Q>_<double|float>         mpc3::DiscreteMpc<P, Q, Scalar>
 #   m7_bench_ko_<N>_3_<double|float>             Controller<N, 3, Scalar, N+1> with keep-out
 #   m7_bench_ctl_<N>_<Q>_<scalar>_h<p>           the same with a horizon of p control periods
+#   m7_bench_ctl_<N>_<Q>_<scalar>_same           Controller<N, Q, Scalar, 0, true>: identical axes
 #   m7_bench_osqp_<P>_3                          OSQP's generated C, sparse discrete MPC, P samples
 #   m7_bench_tiny_<P>_3                          TinyMPC's generated C++, P + 1 knot points
-# Lists of "N:Q:scalar[:p]" and "P:Q:scalar" choose the configurations (default: N = 3..8, Q = 1..6
-# in double and float, horizon 20 periods = 10 s, and <3,3> at 10 and 40 periods; P = 5..80 for
+# Lists of "N:Q:scalar[:p|:same]" and "P:Q:scalar" choose the configurations (default: N = 3..8,
+# Q = 1..6 in double and float, horizon 20 periods = 10 s, <3,3> at 10 and 40 periods, <3,3> and
+# <8,6> with identical axes; P = 5..80 for
 # Q = 3 and P = 5..40 for Q = 6 in double, P = 5..40 for Q = 3 in float; the discrete MPC's
 # horizon is P control periods). The peers' images come from MPC3_M7_BENCH_PEERS_DIR, filled by
 # bench/setup_peers.py at benchmark time (bench/m7/run.sh).
-set(MPC3_M7_BENCH_CONTROLLERS "3:1:double;3:2:double;3:3:double;3:4:double;3:5:double;3:6:double;4:1:double;4:2:double;4:3:double;4:4:double;4:5:double;4:6:double;5:1:double;5:2:double;5:3:double;5:4:double;5:5:double;5:6:double;6:1:double;6:2:double;6:3:double;6:4:double;6:5:double;6:6:double;7:1:double;7:2:double;7:3:double;7:4:double;7:5:double;7:6:double;8:1:double;8:2:double;8:3:double;8:4:double;8:5:double;8:6:double;3:1:float;3:2:float;3:3:float;3:4:float;3:5:float;3:6:float;4:1:float;4:2:float;4:3:float;4:4:float;4:5:float;4:6:float;5:1:float;5:2:float;5:3:float;5:4:float;5:5:float;5:6:float;6:1:float;6:2:float;6:3:float;6:4:float;6:5:float;6:6:float;7:1:float;7:2:float;7:3:float;7:4:float;7:5:float;7:6:float;8:1:float;8:2:float;8:3:float;8:4:float;8:5:float;8:6:float;3:3:double:10;3:3:double:40" CACHE STRING
+set(MPC3_M7_BENCH_CONTROLLERS "3:1:double;3:2:double;3:3:double;3:4:double;3:5:double;3:6:double;4:1:double;4:2:double;4:3:double;4:4:double;4:5:double;4:6:double;5:1:double;5:2:double;5:3:double;5:4:double;5:5:double;5:6:double;6:1:double;6:2:double;6:3:double;6:4:double;6:5:double;6:6:double;7:1:double;7:2:double;7:3:double;7:4:double;7:5:double;7:6:double;8:1:double;8:2:double;8:3:double;8:4:double;8:5:double;8:6:double;3:1:float;3:2:float;3:3:float;3:4:float;3:5:float;3:6:float;4:1:float;4:2:float;4:3:float;4:4:float;4:5:float;4:6:float;5:1:float;5:2:float;5:3:float;5:4:float;5:5:float;5:6:float;6:1:float;6:2:float;6:3:float;6:4:float;6:5:float;6:6:float;7:1:float;7:2:float;7:3:float;7:4:float;7:5:float;7:6:float;8:1:float;8:2:float;8:3:float;8:4:float;8:5:float;8:6:float;3:3:double:10;3:3:double:40;3:3:double:same;3:3:float:same;8:6:double:same" CACHE STRING
     "Controller<N,Q,Scalar> images of the M7 benchmark, as N:Q:scalar")
 set(MPC3_M7_BENCH_DISCRETE "5:3:double;10:3:double;20:3:double;40:3:double;60:3:double;80:3:double;5:6:double;10:6:double;20:6:double;40:6:double;5:3:float;10:3:float;20:3:float;40:3:float" CACHE STRING
     "DiscreteMpc<P,Q,Scalar> images of the M7 benchmark, as P:Q:scalar")
@@ -38,10 +40,16 @@ foreach(c IN LISTS MPC3_M7_BENCH_CONTROLLERS)
   list(GET f 1 q)
   list(GET f 2 s)
   list(LENGTH f nf)
+  set(opt "")
   if(nf GREATER 3)
-    list(GET f 3 hp)
-    mpc3_m7_bench(m7_bench_ctl_${n}_${q}_${s}_h${hp} MPC3_BENCH_KIND=1 MPC3_BENCH_N=${n} MPC3_BENCH_Q=${q}
-                  MPC3_BENCH_SCALAR=${s} MPC3_BENCH_HORIZON_P=${hp})
+    list(GET f 3 opt)
+  endif()
+  if(opt STREQUAL "same")
+    mpc3_m7_bench(m7_bench_ctl_${n}_${q}_${s}_same MPC3_BENCH_KIND=1 MPC3_BENCH_N=${n} MPC3_BENCH_Q=${q}
+                  MPC3_BENCH_SCALAR=${s} MPC3_BENCH_IDENTICAL=1)
+  elseif(opt)
+    mpc3_m7_bench(m7_bench_ctl_${n}_${q}_${s}_h${opt} MPC3_BENCH_KIND=1 MPC3_BENCH_N=${n} MPC3_BENCH_Q=${q}
+                  MPC3_BENCH_SCALAR=${s} MPC3_BENCH_HORIZON_P=${opt})
   else()
     mpc3_m7_bench(m7_bench_ctl_${n}_${q}_${s} MPC3_BENCH_KIND=1 MPC3_BENCH_N=${n} MPC3_BENCH_Q=${q}
                   MPC3_BENCH_SCALAR=${s})

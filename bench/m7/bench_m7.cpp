@@ -2,6 +2,7 @@
 // One image per configuration, chosen at compile time:
 //   MPC3_BENCH_KIND 0: baseline (the same loop and bookkeeping, a PD law instead of a controller)
 //                   1: mpc3::Controller<MPC3_BENCH_N, MPC3_BENCH_Q, MPC3_BENCH_SCALAR>
+//                      (MPC3_BENCH_IDENTICAL=1: Controller<..., 0, true>, identical axes)
 //                   2: mpc3::DiscreteMpc<MPC3_BENCH_P, MPC3_BENCH_Q, MPC3_BENCH_SCALAR>
 //                   3: mpc3::Controller<MPC3_BENCH_N, 3, MPC3_BENCH_SCALAR, N + 1> with keep-out
 //                      against a 20 cm cube on the first leg's straight path (the Teensy image's
@@ -45,6 +46,9 @@
 #ifndef MPC3_BENCH_HORIZON_P
 #define MPC3_BENCH_HORIZON_P 20
 #endif
+#ifndef MPC3_BENCH_IDENTICAL
+#define MPC3_BENCH_IDENTICAL 0
+#endif
 
 #if MPC3_BENCH_KIND == 1 || MPC3_BENCH_KIND == 3
 #include <mpc3/controller.hpp>
@@ -76,7 +80,7 @@ constexpr int kSteps = MPC3_BENCH_STEPS;
 using Axes = Eigen::Matrix<Scalar, Q, 1>;
 
 #if MPC3_BENCH_KIND == 1
-using Mpc = mpc3::Controller<MPC3_BENCH_N, Q, Scalar>;
+using Mpc = mpc3::Controller<MPC3_BENCH_N, Q, Scalar, 0, MPC3_BENCH_IDENTICAL != 0>;
 #elif MPC3_BENCH_KIND == 2
 using Mpc = mpc3::DiscreteMpc<MPC3_BENCH_P, Q, Scalar>;
 #elif MPC3_BENCH_KIND == 3
@@ -372,8 +376,8 @@ int main() {
   auto ins = [&](double ticks) { return ticks * ratio; };
 
 #if MPC3_BENCH_KIND == 1
-  std::printf("BENCH {\"kind\":\"controller\",\"n\":%d,\"q\":%d,\"horizon_p\":%d,", MPC3_BENCH_N, Q,
-              MPC3_BENCH_HORIZON_P);
+  std::printf("BENCH {\"kind\":\"%s\",\"n\":%d,\"q\":%d,\"horizon_p\":%d,",
+              MPC3_BENCH_IDENTICAL ? "controller_identical" : "controller", MPC3_BENCH_N, Q, MPC3_BENCH_HORIZON_P);
 #elif MPC3_BENCH_KIND == 3
   std::printf("BENCH {\"kind\":\"keepout\",\"n\":%d,\"q\":%d,\"max_keepout_rows\":%d,", MPC3_BENCH_N, Q,
               max_keepout_rows);

@@ -42,7 +42,7 @@ def load(images, raw):
     for r in rows.values():
         if r["kind"] in ("osqp", "tinympc"):
             r.setdefault("scalar", "double")
-        if r["kind"] in ("controller", "discrete", "keepout", "osqp", "tinympc"):
+        if r["kind"] in ("controller", "controller_identical", "discrete", "keepout", "osqp", "tinympc"):
             b = base.get((r["q"], r["scalar"]))
             if b:
                 r["static_ram_bytes"] = r["data_bytes"] + r["bss_bytes"] - b["data_bytes"] - b["bss_bytes"]
@@ -100,8 +100,8 @@ def fmt(x):
 
 
 def table(results):
-    ctl = sorted((r for r in results if r["kind"] == "controller"),
-                 key=lambda r: (r["scalar"] != "double", r["n"], r["q"]))
+    ctl = sorted((r for r in results if r["kind"] in ("controller", "controller_identical")),
+                 key=lambda r: (r["scalar"] != "double", r["n"], r["q"], r["kind"]))
     dmp = sorted((r for r in results if r["kind"] == "discrete"),
                  key=lambda r: (r["scalar"] != "double", r["q"], r["p"]))
     ko = sorted((r for r in results if r["kind"] == "keepout"),
@@ -117,8 +117,10 @@ def table(results):
         if r["kind"] in ("osqp", "tinympc"):
             name = f"{'OSQP generated C' if r['kind'] == 'osqp' else 'TinyMPC generated C++'}, P = {r['p']}"
             key = None
-        elif r["kind"] == "controller":
+        elif r["kind"] in ("controller", "controller_identical"):
             name = f"Controller<{r['n']},{r['q']},{r['scalar']}>"
+            if r["kind"] == "controller_identical":
+                name = f"Controller<{r['n']},{r['q']},{r['scalar']},0,true> (identical axes)"
             if r.get("horizon_p", 20) != 20:
                 name += f" horizon {r['horizon_p'] * 0.5:g} s"
             key = ("controller", r["n"], r["q"], r["scalar"]) if r.get("horizon_p", 20) == 20 else None

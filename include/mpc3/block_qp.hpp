@@ -17,6 +17,11 @@
 // and a row s >= 0 keeps that linear term from rewarding a negative slack. It is a row of the
 // ordinary kind with no coefficients on the axes and softness 1, lower bound 0: row RB Q, before
 // the coupled rows. With it a soft limit holds whenever it can be met at a marginal cost below mu.
+//
+// Identical axes (Identical = true): every axis has the same H, F, rows and bounds, so the axis
+// data -- G, L^-T, L^-1 F, the bounds and the row scales -- is stored once (kStoredAxes = 1).
+// What depends on the state stays per axis (the step's bounds, v, the rows' softness and sizes,
+// which the solver reads per row).
 #pragma once
 
 #include <Eigen/Core>
@@ -44,11 +49,13 @@ struct AxisProblem {
 
 // Rows provider: row i < RB Q belongs to axis i / RB; row RB Q + j is coupled row j. Upper side
 // [G_r, -s_r], lower side [-G_r, -s_r] (the slack relaxes both bounds), s_r = softness / sqrt(rho).
-template <int NB, int RB, int Q, typename S, int K = 0>
+template <int NB, int RB, int Q, typename S, int K = 0, bool Identical = false>
 class BlockRows {
  public:
   static_assert(K == 0 || Q >= 3, "coupled rows act on three position axes");
   using Scalar = S;
+  static constexpr int kStoredAxes = Identical ? 1 : Q;  // NOLINT(bugprone-branch-clone): alike at Q = 1
+  static constexpr int stored(int a) { return Identical ? 0 : a; }  // axis a's stored data
   static constexpr int kMaxVars = NB * Q + 1;
   static constexpr int kBlockRows = RB * Q;
   static constexpr int kSlackRow = RB * Q;  // when there is one
@@ -71,7 +78,7 @@ class BlockRows {
   void products(const S* u, S* out) const {
     for (int a = 0; a < Q; ++a)
       Eigen::Map<Eigen::Matrix<S, RB, 1>>(out + a * RB) =
-          g_[a].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
+          g_[stored(a)].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
     if (has_slack_row()) out[kSlackRow] = 0;  // all of it is the slack's part
     if constexpr (K > 0)
       for (int j = 0; j < num_coupled_; ++j) out[first_coupled_ + j] = coupled_[j].dot(CoupledSeg(u));
@@ -98,7 +105,7 @@ class BlockRows {
       }
     }
     const int a = i / RB, r = i % RB;
-    for (int j = 0; j < NB; ++j) s.add(g_[a](r, j), u[a * NB + j]);
+    for (int j = 0; j < NB; ++j) s.add(g_[stored(a)](r, j), u[a * NB + j]);
     return s.value();
   }
   S dot(int i, int side, const S* u) const {
@@ -110,7 +117,7 @@ class BlockRows {
       }
     }
     const int a = i / RB, r = i % RB;
-    const S g = g_[a].row(r).dot(Seg(u + a * NB).transpose());
+    const S g = g_[stored(a)].row(r).dot(Seg(u + a * NB).transpose());
     return (side < 0 ? -g : g) - soft_[i] * u[kSlack];
   }
   void axpy(int i, int side, S c, S* u) const {
@@ -127,7 +134,7 @@ class BlockRows {
       }
     }
     const int a = i / RB, r = i % RB;
-    Eigen::Map<Eigen::Matrix<S, NB, 1>>(u + a * NB) += cs * g_[a].row(r).transpose();
+    Eigen::Map<Eigen::Matrix<S, NB, 1>>(u + a * NB) += cs * g_[stored(a)].row(r).transpose();
     u[kSlack] -= c * soft_[i];
   }
   S inner(int i, int si, int j, int sj) const {
@@ -144,17 +151,20 @@ class BlockRows {
         const int b = ci ? j : i, c = ci ? i : j;  // block row b, coupled row c
         const int a = b / RB;
         if (a < 3)
-          g = g_[a].row(b % RB).dot(coupled_[c - first_coupled_].template segment<NB>(a * NB).transpose());
+          g = g_[stored(a)].row(b % RB).dot(coupled_[c - first_coupled_].template segment<NB>(a * NB).transpose());
       }
       if (ci || cj) return s + (si * sj < 0 ? -g : g);
     }
-    if (i / RB == j / RB) g = g_[i / RB].row(i % RB).dot(g_[i / RB].row(j % RB));
+    if (i / RB == j / RB) {
+      const Block& b = g_[stored(i / RB)];
+      g = b.row(i % RB).dot(b.row(j % RB));
+    }
     return s + (si * sj < 0 ? -g : g);
   }
 
   S soft(int i) const { return soft_[i]; }
 
-  Block g_[Q];
+  Block g_[kStoredAxes];
   S soft_[kMaxRows];  // every row's softness / sqrt(rho), normalised: block, slack (1), coupled
   static constexpr int kStore = K > 0 ? K : 1;  // no zero-length arrays
   Coupled coupled_[kStore];
@@ -162,10 +172,11 @@ class BlockRows {
   int first_coupled_ = kBlockRows;  // kBlockRows + 1 with the slack row
 };
 
-template <int NB, int RB, int Q, typename S, int K = 0>
+template <int NB, int RB, int Q, typename S, int K = 0, bool Identical = false>
 class BlockQp {
  public:
-  using Rows = BlockRows<NB, RB, Q, S, K>;
+  using Rows = BlockRows<NB, RB, Q, S, K, Identical>;
+  static constexpr int kStoredAxes = Rows::kStoredAxes;
   using Axis = AxisProblem<NB, RB>;
   static constexpr int kVars = NB * Q + 1;
   static constexpr int kBlockRows = RB * Q;
@@ -182,8 +193,10 @@ class BlockQp {
 
   // Stores axis a. Call only after axis_ok(p). C, the rows acting on alpha_a, is the same for
   // every axis (as both transcriptions make it). With coupled rows, basis (NB rows acting on
-  // alpha_a) is the basis of those rows for axes 0..2.
+  // alpha_a) is the basis of those rows for axes 0..2. Identical: call it for every axis with the
+  // same p (the caller checks); the axes share one stored copy.
   void set_axis(int a, const Axis& p, const RowMatrix& C, double rho, const Basis* basis = nullptr) {
+    const int sa = Rows::stored(a);
     c_ = C.template cast<S>();
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> l = p.H;
     cholesky_in_place(l.data(), NB, NB, 1e-13);
@@ -200,7 +213,7 @@ class BlockQp {
       g.row(r) = scale(r) * c.transpose();
       soft(r) *= scale(r);
     }
-    rows_.g_[a] = g.template cast<S>();
+    rows_.g_[sa] = g.template cast<S>();
     for (int r = 0; r < RB; ++r) rows_.soft_[a * RB + r] = S(soft(r));
     hard_[a] = (soft.array() == 0).any();
     any_hard_ = false;
@@ -212,13 +225,13 @@ class BlockQp {
       rinv_t.col(k) = e;
     }
     for (int i = 0, k = 0; i < NB; ++i)  // upper triangular: its rows from the diagonal on
-      for (int j = i; j < NB; ++j) rinv_t_[a][k++] = S(rinv_t(i, j));
+      for (int j = i; j < NB; ++j) rinv_t_[sa][k++] = S(rinv_t(i, j));
     Eigen::Matrix<double, NB, 3> vz = p.F;
     for (int k = 0; k < 3; ++k) lower_solve(l.data(), NB, NB, vz.col(k).data());
-    vz_[a] = vz.template cast<S>();
-    row_scale_[a] = scale.template cast<S>();
+    vz_[sa] = vz.template cast<S>();
+    row_scale_[sa] = scale.template cast<S>();
     set_bounds(a, p.lo, p.hi);
-    shift_[a] = p.v0_shift.cwiseProduct(scale).template cast<S>();
+    shift_[sa] = p.v0_shift.cwiseProduct(scale).template cast<S>();
     sqrt_rho_ = S(std::sqrt(rho));
     if constexpr (K > 0) {
       if (a < 3 && basis) {  // rows b_k L^-T: the basis in the transformed variable
@@ -228,7 +241,7 @@ class BlockQp {
           lower_solve(l.data(), NB, NB, c.data());
           w.row(k) = c.transpose();
         }
-        basis_[a] = w.template cast<S>();
+        basis_[sa] = w.template cast<S>();
       }
     }
     rows_.num_coupled_ = 0;
@@ -236,10 +249,12 @@ class BlockQp {
 
   // New bounds of axis a's rows (before the state's shift, as AxisProblem::lo, hi), the rows
   // unchanged: no factorisation, and the working set stays as warm as after a state change.
+  // Identical: the same bounds for every axis (the caller checks).
   void set_bounds(int a, const Eigen::Matrix<double, RB, 1>& lo, const Eigen::Matrix<double, RB, 1>& hi) {
-    const Eigen::Matrix<double, RB, 1> scale = row_scale_[a].template cast<double>();
-    lo_[a] = lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
-    hi_[a] = hi.cwiseProduct(scale).template cast<S>();
+    const int sa = Rows::stored(a);
+    const Eigen::Matrix<double, RB, 1> scale = row_scale_[sa].template cast<double>();
+    lo_[sa] = lo.cwiseProduct(scale).template cast<S>();  // +-inf stays +-inf
+    hi_[sa] = hi.cwiseProduct(scale).template cast<S>();
     for (int r = 0; r < RB; ++r) {  // the limits' own size (the tolerance of a row, not v0's)
       limit_[a * RB + r] = S(larger_finite_magnitude(lo(r), hi(r)) * scale(r));
     }
@@ -283,7 +298,7 @@ class BlockQp {
     if (rows_.num_coupled_ >= K) return false;
     const int j = rows_.num_coupled_;
     typename Rows::Coupled c;
-    for (int a = 0; a < 3; ++a) c.template segment<NB>(a * NB) = g[a] * basis_[a].row(k).transpose();
+    for (int a = 0; a < 3; ++a) c.template segment<NB>(a * NB) = g[a] * basis_[Rows::stored(a)].row(k).transpose();
     const S soft = softness / sqrt_rho_;
     const S n = std::sqrt(c.squaredNorm() + soft * soft);
     if (!(n > 0)) return false;
@@ -325,14 +340,15 @@ class BlockQp {
     const S down = std::ldexp(S(1), -e);
     for (int a = 0; a < Q; ++a) {
       const Eigen::Matrix<S, 3, 1> za = e == 0 ? z.col(a).eval() : (z.col(a) * down).eval();
-      Eigen::Map<Coeffs>(v_ + a * NB) = vz_[a].lazyProduct(za);
-      const Eigen::Matrix<S, RB, 1> shift = shift_[a] * za(1);
+      const int sa = Rows::stored(a);
+      Eigen::Map<Coeffs>(v_ + a * NB) = vz_[sa].lazyProduct(za);
+      const Eigen::Matrix<S, RB, 1> shift = shift_[sa] * za(1);
       if (e == 0) {
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[a] + shift;
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[a] + shift;
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] + shift;
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] + shift;
       } else {
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[a] * down + shift;
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[a] * down + shift;
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] * down + shift;
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] * down + shift;
       }
     }
     v_[Rows::kSlack] = slack_linear_ * down;  // the slack row's bounds (0, inf) need no scaling
@@ -351,7 +367,7 @@ class BlockQp {
     const S* w = solver_.w();
     const S up = std::ldexp(S(1), e);
     for (int a = 0; a < Q; ++a) {  // alpha = L^-T w
-      const S* u = rinv_t_[a];
+      const S* u = rinv_t_[Rows::stored(a)];
       const S* wa = w + a * NB;
       for (int i = 0; i < NB; ++i) {
         S sum = 0;
@@ -385,8 +401,9 @@ class BlockQp {
           const S t = c_(r, j) * alpha(j, a);
           value += t, mag += std::fabs(t);
         }
-        const S scale = row_scale_[a](r), shift = shift_[a](r) * z(1, a);
-        const S lo = lo_[a](r) + shift, hi = hi_[a](r) + shift;  // -+inf stays
+        const int sa = Rows::stored(a);
+        const S scale = row_scale_[sa](r), shift = shift_[sa](r) * z(1, a);
+        const S lo = lo_[sa](r) + shift, hi = hi_[sa](r) + shift;  // -+inf stays
         const S tol = 10 * SolverTolerances<S>::feasibility * limit_[a * RB + r] +
                       4 * eps * (S(NB + 2) * mag * scale + std::fabs(shift) + larger_finite_magnitude(lo, hi)) +
                       floor;
@@ -414,15 +431,16 @@ class BlockQp {
   Eigen::Matrix<S, RB, NB, kRowMajor<NB>> c_;  // the rows on alpha, as transcribed (every axis)
   bool hard_[Q] = {};                           // axis a has a row with softness 0
   bool any_hard_ = false;
-  S rinv_t_[Q][NB * (NB + 1) / 2];  // L^-T per axis, upper triangular, packed by rows
-  Eigen::Matrix<S, NB, 3> vz_[Q];
-  Eigen::Matrix<S, RB, 1> lo_[Q], hi_[Q], shift_[Q];
-  Eigen::Matrix<S, RB, 1> row_scale_[Q];  // 1 / each row's norm before normalising (set_bounds)
+  // per stored axis
+  S rinv_t_[kStoredAxes][NB * (NB + 1) / 2];  // L^-T, upper triangular, packed by rows
+  Eigen::Matrix<S, NB, 3> vz_[kStoredAxes];
+  Eigen::Matrix<S, RB, 1> lo_[kStoredAxes], hi_[kStoredAxes], shift_[kStoredAxes];
+  Eigen::Matrix<S, RB, 1> row_scale_[kStoredAxes];  // 1 / each row's norm before normalising
   S v_[kVars];                   // L^-1 F z per axis, then the slack's linear term
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
   S limit_[kRows];  // each row's size for its tolerance: |limit| normalised like its bounds
                     // (not v_max - v0), a coupled row's |bound|
-  Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 ? 3 : 1];
+  Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 && !Identical ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;
   S slack_linear_ = 0;  // mu / sqrt(rho): the exact penalty in w_s

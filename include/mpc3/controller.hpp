@@ -13,6 +13,11 @@
 //
 // Keep-out (keepout.hpp): Controller<N, Q, Scalar, K> with K > 0 rows of capacity (Q >= 3, axes
 // 0..2 are the position), set_keepout() with enabled options, and step(..., scene).
+//
+// IdenticalAxes = true promises that every axis has the same weights, limits and softness
+// (Options::axes_identical; configure() and set_limits() refuse others): the axis problem is then
+// stored once instead of Q times (Controller<3,3>: 1.6 KB less). Its steps are those of the
+// Controller without the promise, to the bit.
 #pragma once
 
 #include "block_qp.hpp"
@@ -47,7 +52,7 @@ struct StepResult {
   int plan_age = 0;  // failed steps since the last successful plan (0: this step's own plan)
 };
 
-template <int N, int Q, typename Scalar = double, int K = 0>
+template <int N, int Q, typename Scalar = double, int K = 0, bool IdenticalAxes = false>
 class Controller {
  public:
   static_assert(Q >= 1, "at least one axis");
@@ -70,9 +75,10 @@ class Controller {
   Controller() { configure(Opts()); }
 
   // Rebuild the constants for other options. Invalid options (or weights that leave the cost not
-  // strictly convex) return kInvalidData and change nothing. Forgets the warm start.
+  // strictly convex, or axes that differ with IdenticalAxes) return kInvalidData and change
+  // nothing. Forgets the warm start.
   Status configure(const Opts& o) {
-    if (!o.valid()) return Status::kInvalidData;
+    if (!o.valid() || (IdenticalAxes && !o.axes_identical())) return Status::kInvalidData;
     typename Transcription::Axis axes[Q];
     const auto rows = transcribe(o, axes);
     for (int a = 0; a < Q; ++a)
@@ -100,11 +106,11 @@ class Controller {
   // rows' bounds change (no factorisation, the warm start kept), so a limit that depends on the
   // mode or the distance can follow every step. Hard stays hard and soft stays soft (the
   // softness is part of the rows). kInvalidData, and nothing changed, if the limits are invalid
-  // (NaN, min > max, min = +inf or max = -inf).
+  // (NaN, min > max, min = +inf or max = -inf, or differ between axes with IdenticalAxes).
   Status set_limits(const Axes& u_min, const Axes& u_max, const Axes& v_min, const Axes& v_max) {
     Opts o = options_;
     o.u_min = u_min, o.u_max = u_max, o.v_min = v_min, o.v_max = v_max;
-    if (!o.valid()) return Status::kInvalidData;
+    if (!o.valid() || (IdenticalAxes && !o.axes_identical())) return Status::kInvalidData;
     for (int a = 0; a < Q; ++a) {
       Eigen::Matrix<double, kRowsPerAxis, 1> lo, hi;
       Transcription::bounds(o, a, lo, hi);
@@ -231,7 +237,7 @@ class Controller {
   }
 
  private:
-  using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar, K>;
+  using Qp = BlockQp<kCoeffs, kRowsPerAxis, Q, Scalar, K, IdenticalAxes>;
   using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
 
   // Whether this step starts from the last working set (Options::warm_start), unless the target

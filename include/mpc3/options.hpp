@@ -2,7 +2,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace mpc3 {
@@ -100,6 +102,14 @@ struct Options {
     if (fb == 1 && !(control_period > 0)) return false;  // a plan is shifted by Ts a step
     return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1 && ac >= 0 && ac <= 1 &&
            fb >= 0 && fb <= 1;
+  }
+
+  // True if every axis has the same weights, limits and softness (Controller<..., IdenticalAxes>).
+  bool axes_identical() const {
+    const Axes* per_axis[] = {&control_weight, &position_weight, &velocity_weight, &u_min, &u_max,
+                              &v_min, &v_max, &u_softness, &v_softness};
+    return std::all_of(std::begin(per_axis), std::end(per_axis),
+                       [](const Axes* f) { return (f->array() == (*f)(0)).all(); });
   }
 
   static bool limit_ok(Scalar lo, Scalar hi) {

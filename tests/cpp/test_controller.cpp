@@ -238,6 +238,70 @@ void float_agrees_with_double() {
   CHECK(worst < 1e-2);
 }
 
+// IdenticalAxes stores the axis problem once; its steps are the per-axis controller's to the bit
+// (same status, iterations, control and plan) over a closed loop with a target jump, a hard and
+// an exact-penalty configuration, and limits refreshed every step. Axes that differ are refused
+// and change nothing. (sizeof: the axis data of two of the three axes is gone.)
+using C33Same = mpc3::Controller<3, 3, double, 0, true>;
+static_assert(sizeof(C33Same) + 1500 < sizeof(C33), "IdenticalAxes stores the axis problem once");
+C33 per_axis;
+C33Same same;
+
+void identical_axes_step_as_per_axis() {
+  mpc3::Options<3> hard = docking_options();
+  hard.u_softness.setZero();
+  hard.control_period = 1;
+  mpc3::Options<3> penalty = docking_options();
+  penalty.slack_linear_weight = 10;
+  for (const mpc3::Options<3>& o : {docking_options(), hard, penalty}) {
+    CHECK(per_axis.configure(o) == mpc3::Status::kOptimal && same.configure(o) == mpc3::Status::kOptimal);
+    Eigen::Vector3d x(1.0, -0.6, 0.3), v(0, 0.01, 0), target(0, 0, 0);
+    check::Random rng(5);
+    int differ = 0, iterations = 0;
+    for (int k = 0; k < 300; ++k) {
+      if (k % 3 == 0) {  // a speed limit that shrinks near the target, the same on every axis
+        const double vmax = 0.005 + 0.02 * std::fmin(1.0, (x - target).norm());
+        const Eigen::Vector3d lim = Eigen::Vector3d::Constant(vmax);
+        CHECK(per_axis.set_limits(o.u_min, o.u_max, -lim, lim) == mpc3::Status::kOptimal);
+        CHECK(same.set_limits(o.u_min, o.u_max, -lim, lim) == mpc3::Status::kOptimal);
+      }
+      const auto rp = per_axis.step(x, v, target);
+      const auto rs = same.step(x, v, target);
+      differ += !(rp.status == rs.status && rp.iterations == rs.iterations && rp.control == rs.control &&
+                  per_axis.plan().alpha == same.plan().alpha && per_axis.plan().slack == same.plan().slack);
+      iterations += rp.iterations;
+      x += 0.5 * v + 0.125 * rp.control;
+      v += 0.5 * rp.control;
+      for (int a = 0; a < 3; ++a) v(a) += 1e-4 * rng.normal();
+      if (k == 150) target << 0.5, 0.5, -0.5;
+    }
+    if (!CHECK(differ == 0)) std::printf("    %d of 300 steps differ\n", differ);
+    CHECK(iterations > 0);  // the limits were active
+  }
+  // axes that differ: refused, nothing changed (the next step is still the per-axis one's)
+  mpc3::Options<3> uneven = docking_options();
+  uneven.position_weight(2) = 2;
+  CHECK(same.configure(uneven) == mpc3::Status::kInvalidData);
+  CHECK(same.options().position_weight(2) == 1);
+  CHECK(per_axis.configure(uneven) == mpc3::Status::kOptimal);  // without the promise: fine
+  const mpc3::Options<3> o = docking_options();
+  CHECK(per_axis.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector3d u = o.u_max, v_uneven(0.02, 0.02, 0.03);
+  const Eigen::Vector3d v_before = same.options().v_max;  // the loop's last set_limits
+  CHECK(same.set_limits(-u, u, -v_uneven, v_uneven) == mpc3::Status::kInvalidData);
+  CHECK(same.options().v_max == v_before);
+  CHECK(same.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector3d x(0.3, 0.2, -0.1), vel(0.01, 0, 0), t(0, 0, 0);
+  const auto rp = per_axis.step(x, vel, t), rs = same.step(x, vel, t);
+  CHECK(rp.status == mpc3::Status::kOptimal && rp.control == rs.control && rp.iterations == rs.iterations);
+  // states from tiny to huge (the scaled solve): the same outcome to the bit
+  for (double m : {1e-300, 1e-12, 1e6, 1e150, 1e300}) {
+    const Eigen::Vector3d xm = m * x, vm = m * vel;
+    const auto a = per_axis.step(xm, vm, t), b = same.step(xm, vm, t);
+    CHECK(a.status == b.status && a.control == b.control && a.iterations == b.iterations);
+  }
+}
+
 }  // namespace
 
 // A target that jumps (farther than the chaser is from the old target) starts the step cold: the
@@ -282,5 +346,6 @@ int main() {
   infeasible_is_reported_and_recovered();
   float_agrees_with_double();
   target_jump_starts_cold();
+  identical_axes_step_as_per_axis();
   return check::summary("test_controller");
 }

@@ -303,6 +303,33 @@ void warm_equals_cold() {
   CHECK(it_warm < it_cold);
 }
 
+// Identical axes (Controller<..., K, true>): the keep-out rows' basis is stored once, and the
+// steps are the per-axis controller's to the bit, rows included.
+void identical_axes_step_as_per_axis() {
+  using C4Same = mpc3::Controller<3, 3, double, 4, true>;
+  Scene<double> sc({0.3, 0.33, 0.02}, rot_z<double>(15), rot_z<double>(-10));
+  C4 per_axis;
+  C4Same same;
+  CHECK(per_axis.configure(docking_options<C4>()) == mpc3::Status::kOptimal);
+  CHECK(same.configure(docking_options<C4Same>()) == mpc3::Status::kOptimal);
+  CHECK(per_axis.set_keepout(enabled()) == mpc3::Status::kOptimal);
+  CHECK(same.set_keepout(enabled()) == mpc3::Status::kOptimal);
+  Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero();
+  const Vec3<double> goal(0.6, 0.6, 0.05);
+  int differ = 0, rows = 0;
+  for (int k = 0; k < 300; ++k) {
+    const auto a = per_axis.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
+    const auto b = same.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
+    differ += !(a.status == b.status && a.iterations == b.iterations && a.keepout_rows == b.keepout_rows &&
+                a.control == b.control && per_axis.plan().alpha == same.plan().alpha);
+    rows += a.keepout_rows;
+    x += v * 0.5 + 0.125 * a.control;
+    v += 0.5 * a.control;
+  }
+  if (!CHECK(differ == 0)) std::printf("    identical axes: %d of 300 steps differ\n", differ);
+  CHECK(rows > 0);  // keep-out rows were in the solves
+}
+
 // Capacity: with room for one row the most critical node (smallest s) gets it and the rest are
 // counted; the shortlist keeps the smallest s in order.
 void capacity_keeps_the_most_critical() {
@@ -500,6 +527,7 @@ int main() {
   rows_are_conservative();
   rows_are_found_at_the_plans_nodes();
   warm_equals_cold();
+  identical_axes_step_as_per_axis();
   capacity_keeps_the_most_critical();
   switches();
   invalid_input_changes_nothing();
