@@ -10,7 +10,9 @@
 //  * a failure returns the fallback: zero, or the previous plan continued within [u_min, u_max];
 //  * invalid options or states return kInvalidData and change nothing (a copy of the controller
 //    from before them gives bitwise the same next step);
-//  * at most max_iterations active-set changes per solve.
+//  * at most max_iterations active-set changes per solve;
+//  * Controller<3,3> with identical axes (IdenticalAxes = true) steps as the per-axis layout to
+//    the bit, on the options with axis 0's fields copied to every axis (no bytes of their own).
 #include <mpc3/controller.hpp>
 
 #include <initializer_list>
@@ -158,12 +160,32 @@ void confirm_infeasible(const mpc3::Controller<N, Q, double, K>& c, const Eigen:
   FUZZ_CHECK(!(t < -1e-7L * scale), "reported infeasible, but the rows hold with margin %.3Lg", -t);
 }
 
+// The options with axis 0's per-axis fields on every axis.
+template <int Q>
+mpc3::Options<Q> identical_axes(mpc3::Options<Q> o) {
+  for (auto* f : {&o.control_weight, &o.position_weight, &o.velocity_weight, &o.u_min, &o.u_max, &o.v_min,
+                  &o.v_max, &o.u_softness, &o.v_softness})
+    f->setConstant((*f)(0));
+  return o;
+}
+
+// Controller<3,3>'s two layouts, stepped side by side on options made identical.
+mpc3::Controller<3, 3> layout_per_axis;
+mpc3::Controller<3, 3, double, 0, true> layout_same;
+
 template <int N, int Q, int K>
 void run(fuzz::Input& in) {
   using C = mpc3::Controller<N, Q, double, K>;
   using Axes = Eigen::Matrix<double, Q, 1>;
   static C c, twin;  // twin: c as it was before an invalid call, until the next valid step
   const mpc3::Options<Q> o = options<Q>(in);
+  bool layouts = false;
+  if constexpr (N == 3 && Q == 3 && K == 0) {
+    const mpc3::Options<Q> oi = identical_axes(o);
+    const mpc3::Status a = layout_per_axis.configure(oi), b = layout_same.configure(oi);
+    FUZZ_CHECK(a == b, "configure: %d per axis, %d with identical axes", int(a), int(b));
+    layouts = a == mpc3::Status::kOptimal;
+  }
   const mpc3::Status conf = c.configure(o);
   if (conf != mpc3::Status::kOptimal) {
     FUZZ_CHECK(conf == mpc3::Status::kInvalidData, "configure: %d", int(conf));
@@ -186,6 +208,14 @@ void run(fuzz::Input& in) {
       mpc3::Options<Q> b = o;
       b.horizon = -1;
       FUZZ_CHECK(c.configure(b) == mpc3::Status::kInvalidData, "bad horizon accepted");
+    }
+    if constexpr (N == 3 && Q == 3 && K == 0) {
+      if (layouts) {
+        const auto a = layout_per_axis.step(x, v, xt, vt), b = layout_same.step(x, v, xt, vt);
+        FUZZ_CHECK(a.status == b.status && a.iterations == b.iterations && a.control == b.control,
+                   "identical axes: status %d / %d, iterations %d / %d", int(a.status), int(b.status),
+                   a.iterations, b.iterations);
+      }
     }
     const auto r = c.step(x, v, xt, vt);
     if (r.status == mpc3::Status::kInvalidData) {

@@ -16,8 +16,9 @@
 //
 // IdenticalAxes = true promises that every axis has the same weights, limits and softness
 // (Options::axes_identical; configure() and set_limits() refuse others): the axis problem is then
-// stored once instead of Q times (Controller<3,3>: 1.6 KB less). Its steps are those of the
-// Controller without the promise, to the bit.
+// stored once instead of Q times (Controller<3,3>: 1.6 KB less). It does the same operations in
+// the same order, so its steps are the per-axis Controller's to the bit (test_controller,
+// test_keepout, fuzz_controller).
 #pragma once
 
 #include "block_qp.hpp"
