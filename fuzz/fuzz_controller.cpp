@@ -163,9 +163,7 @@ void confirm_infeasible(const mpc3::Controller<N, Q, double, K>& c, const Eigen:
 // The options with axis 0's per-axis fields on every axis.
 template <int Q>
 mpc3::Options<Q> identical_axes(mpc3::Options<Q> o) {
-  for (auto* f : {&o.control_weight, &o.position_weight, &o.velocity_weight, &o.u_min, &o.u_max, &o.v_min,
-                  &o.v_max, &o.u_softness, &o.v_softness})
-    f->setConstant((*f)(0));
+  for (auto* f : o.per_axis_fields()) f->setConstant((*f)(0));
   return o;
 }
 

@@ -3,8 +3,8 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <iterator>
 #include <limits>
 
 namespace mpc3 {
@@ -104,12 +104,20 @@ struct Options {
            fb >= 0 && fb <= 1;
   }
 
+  // The fields with a value per axis: weights, limits, softness.
+  std::array<const Axes*, 9> per_axis_fields() const { return fields_of(*this); }
+  std::array<Axes*, 9> per_axis_fields() { return fields_of(*this); }
+
   // True if every axis has the same weights, limits and softness (Controller<..., IdenticalAxes>).
   bool axes_identical() const {
-    const Axes* per_axis[] = {&control_weight, &position_weight, &velocity_weight, &u_min, &u_max,
-                              &v_min, &v_max, &u_softness, &v_softness};
-    return std::all_of(std::begin(per_axis), std::end(per_axis),
-                       [](const Axes* f) { return (f->array() == (*f)(0)).all(); });
+    const auto fields = per_axis_fields();
+    return std::all_of(fields.begin(), fields.end(), [](const Axes* f) { return (f->array() == (*f)(0)).all(); });
+  }
+
+  template <typename Self>
+  static auto fields_of(Self& o) {
+    return std::array{&o.control_weight, &o.position_weight, &o.velocity_weight, &o.u_min, &o.u_max,
+                      &o.v_min,          &o.v_max,           &o.u_softness,      &o.v_softness};
   }
 
   static bool limit_ok(Scalar lo, Scalar hi) {
