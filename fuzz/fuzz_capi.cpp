@@ -51,7 +51,7 @@ void options(fuzz::Input& in, mpc3_options& o, Arg* arrays, int q) {
   o.slack_weight = in.chance(16) ? in.real(-3, 6, true) : 1e4;
   o.quadrature = in.chance(8) ? in.range(-2, 3) : in.range(0, 1);
   o.units = in.chance(8) ? in.range(-2, 3) : in.range(0, 1);
-  o.constraint_points = in.chance(8) ? in.range(-2, 3) : in.range(0, 1);
+  o.constraint_points = in.chance(8) ? in.range(-2, 3) : in.range(0, 2);
   o.applied_control = in.chance(8) ? in.range(-2, 3) : in.range(0, 1);
   o.fallback = in.chance(8) ? in.range(-2, 3) : in.range(0, 1);
   o.warm_start = in.range(0, 1);

@@ -44,7 +44,11 @@ mpc3::Options<Q> options(fuzz::Input& in) {
   o.slack_linear_weight = in.chance(64) ? (in.chance(16) ? in.real(-6, 12, true) : 10 * in.unit()) : 0;
   o.quadrature = static_cast<mpc3::Quadrature>(in.chance(4) ? 2 : in.range(0, 1));
   o.units = static_cast<mpc3::Units>(in.range(0, 1));
-  o.constraint_points = static_cast<mpc3::ConstraintPoints>(in.range(0, 1));
+  // odd: kNodes, as when this read was range(0, 1); the even values split between the other two
+  const int points = in.range(0, 3);
+  o.constraint_points = points % 2 ? mpc3::ConstraintPoints::kNodes
+                        : points == 0 ? mpc3::ConstraintPoints::kNodesAndStart
+                                      : mpc3::ConstraintPoints::kFlown;
   o.applied_control = static_cast<mpc3::AppliedControl>(in.range(0, 1));
   o.control_period = in.chance(80) ? 0.0 : o.horizon * in.unit();
   o.fallback = static_cast<mpc3::Fallback>(in.range(0, 1));
@@ -120,12 +124,14 @@ double hard_excess(const mpc3::Controller<N, Q, double, K>& c, const typename mp
     };
     const double ru = 1e4 * eps * (N + 2) * asum / (h * h), rv = 1e4 * eps * (N + 2) * (asum / h + std::fabs(p.v0(a)));
     const bool hard_u = o.u_softness(a) == 0, hard_v = o.v_softness(a) == 0;
+    const bool flown = o.constraint_points == mpc3::ConstraintPoints::kFlown && o.sample_mean();
     for (int k = 0; k <= N; ++k) {
       const double t = h * (ops.nodes(k) + 1);
       if (hard_u) excess(p.control(t)(a), o.u_min(a), o.u_max(a), ru);
-      if (hard_v) excess(p.velocity(t)(a), o.v_min(a), o.v_max(a), rv);
+      // within the first period a hold flies a linear velocity, not the plan's (kFlown)
+      if (hard_v && !(flown && t < o.control_period)) excess(p.velocity(t)(a), o.v_min(a), o.v_max(a), rv);
     }
-    if (o.constraint_points == mpc3::ConstraintPoints::kNodesAndStart) {
+    if (o.constraint_points != mpc3::ConstraintPoints::kNodes) {
       const double ra = o.sample_mean() ? 1e4 * eps * (N + 2) * asum / (h * o.control_period) : ru;
       if (hard_u) excess(r.control(a), o.u_min(a), o.u_max(a), ra);
       if (hard_v && o.control_period > 0) excess(p.velocity(o.control_period)(a), o.v_min(a), o.v_max(a), rv);

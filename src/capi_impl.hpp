@@ -67,7 +67,7 @@ bool to_options(const mpc3_options& c, Options<Q, double>& o) {
   o.slack_weight = c.slack_weight;
   o.slack_linear_weight = c.slack_linear_weight;
   if (c.quadrature < 0 || c.quadrature > 1 || c.units < 0 || c.units > 1 ||
-      c.constraint_points < 0 || c.constraint_points > 1)
+      c.constraint_points < 0 || c.constraint_points > 2)
     return false;
   o.quadrature = static_cast<Quadrature>(c.quadrature);
   o.units = static_cast<Units>(c.units);

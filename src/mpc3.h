@@ -55,8 +55,11 @@ enum {
   MPC3_UNITS_PHYSICAL = 0,   /* weights and softness in physical units (default) */
   MPC3_UNITS_TAU = 1,        /* the paper's tau-domain weights and softness */
   MPC3_POINTS_NODES_AND_START = 0, /* limits also on the applied control and the velocity at
-                                      t0 + control_period (default) */
+                                      t0 + control_period */
   MPC3_POINTS_NODES = 1,           /* the paper's node-only constraint points */
+  MPC3_POINTS_FLOWN = 2,           /* as NODES_AND_START, but with the sample mean no velocity
+                                      limit at the nodes within (t0, t0 + control_period), where
+                                      a hold flies a linear velocity, not the plan's (default) */
   MPC3_APPLIED_START = 0,          /* the control returned is u(t0), the paper's */
   MPC3_APPLIED_SAMPLE_MEAN = 1,    /* the plan's mean over [t0, t0 + control_period] (default;
                                       u(t0) when control_period = 0) */

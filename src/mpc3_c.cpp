@@ -188,7 +188,7 @@ void mpc3_options_default(mpc3_options* o) {
   o->slack_weight = 1e4;
   o->quadrature = MPC3_QUADRATURE_EXACT;
   o->units = MPC3_UNITS_PHYSICAL;
-  o->constraint_points = MPC3_POINTS_NODES_AND_START;
+  o->constraint_points = MPC3_POINTS_FLOWN;
   o->warm_start = 1;
   o->max_iterations = 1000;
   o->control_period = 0;

@@ -13,10 +13,11 @@
 // the N+1 nodes, velocity at t0 + Ts. The applied control is u(t0) = T(-1) alpha / h^2, or with
 // AppliedControl::kSampleMean and a control period Ts > 0 the mean over the period,
 // (v(t0 + Ts) - v0) / Ts = beta(tau_s) alpha / (h Ts) with tau_s = 2 Ts / dt - 1. The last two
-// kinds of rows have bounds +-inf unless ConstraintPoints::kNodesAndStart, and the velocity row at
-// t0 + Ts also without a period. (The velocity at tau = -1 is the measured v0, not a decision, so
-// it gets no row.) Physical units: the rows read u and v; tau units: h^2 u and h v, as in the
-// paper.
+// kinds of rows have bounds +-inf under ConstraintPoints::kNodes, and the velocity row at t0 + Ts
+// also without a period. ConstraintPoints::kFlown with the sample mean withdraws the velocity rows
+// of the nodes within the first period too (node_within_first_period). (The velocity at tau = -1 is the
+// measured v0, not a decision, so it gets no row.) Physical units: the rows read u and v; tau
+// units: h^2 u and h v, as in the paper.
 #pragma once
 
 #include "block_qp.hpp"
@@ -135,6 +136,21 @@ struct IccTranscription {
     if (nodes_only) lo(kAppliedRow) = -inf, hi(kAppliedRow) = inf;
     if (nodes_only || !(o.control_period > 0))
       lo(kSampleVelocityRow) = -inf, hi(kSampleVelocityRow) = inf;
+    if (o.constraint_points == ConstraintPoints::kFlown && o.sample_mean())
+      for (int k = 0; k < kCoeffs; ++k)
+        if (node_within_first_period(o, k)) lo(kVelocityRow0 + k) = -inf, hi(kVelocityRow0 + k) = inf;
+  }
+
+  // True if node k lies within (t0, t0 + Ts): under ConstraintPoints::kFlown with a sample-mean
+  // control its velocity row is withdrawn. There a zero-order hold flies a velocity linear from
+  // v0 to v(t0 + Ts), which the sample velocity row bounds, never the plan's; and the node's row,
+  // nearly parallel to the one at t0 + Ts, took turns with it in a cruise at the limit (two
+  // active-set changes each time: 0.86 a step in bench/m7's loop, 0.20 without it). The node's
+  // control row stays: without it the plan bought its cost down with controls of 1e4 times the
+  // limit within the period, which no hold flies.
+  template <int Q, typename Scalar>
+  static bool node_within_first_period(const Options<Q, Scalar>& o, int k) {
+    return double(o.horizon) / 2 * (cheb::node(k, kCoeffs) + 1) < double(o.control_period);
   }
 };
 

@@ -21,6 +21,10 @@ enum class ConstraintPoints : int {
   kNodesAndStart = 0,  // limits also on the applied control and (control_period > 0) on the
                        // velocity at t0 + Ts
   kNodes = 1,          // the paper's Chebyshev-Gauss nodes only
+  kFlown = 2,          // as kNodesAndStart, but with a sample-mean control no velocity limit
+                       // at the nodes within the first control period (t0, t0 + Ts): a hold of
+                       // the mean flies a velocity linear from v0 to v(t0 + Ts) there, which the
+                       // row at t0 + Ts bounds, never the plan's
 };
 // The control a step returns, to be held by a zero-order hold for the control period Ts.
 enum class AppliedControl : int {
@@ -59,7 +63,7 @@ struct Options {
                                             // always leaves a violation of order (cost) / rho
   Quadrature quadrature = Quadrature::kExact;
   Units units = Units::kPhysical;
-  ConstraintPoints constraint_points = ConstraintPoints::kNodesAndStart;
+  ConstraintPoints constraint_points = ConstraintPoints::kFlown;
   Scalar control_period = 0;                // Ts [s], 0 <= Ts <= horizon; 0: unknown (u(t0))
   AppliedControl applied_control = AppliedControl::kSampleMean;
   Fallback fallback = Fallback::kZero;
@@ -100,7 +104,7 @@ struct Options {
               cp = static_cast<int>(constraint_points), ac = static_cast<int>(applied_control),
               fb = static_cast<int>(fallback);
     if (fb == 1 && !(control_period > 0)) return false;  // a plan is shifted by Ts a step
-    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 1 && ac >= 0 && ac <= 1 &&
+    return qd >= 0 && qd <= 1 && un >= 0 && un <= 1 && cp >= 0 && cp <= 2 && ac >= 0 && ac <= 1 &&
            fb >= 0 && fb <= 1;
   }
 

@@ -74,7 +74,7 @@ def _name(status: Status) -> str:
 
 QUADRATURES = ("exact", "fejer")
 UNITS = ("physical", "tau")
-CONSTRAINT_POINTS = ("nodes_and_start", "nodes")
+CONSTRAINT_POINTS = ("flown", "nodes_and_start", "nodes")
 APPLIED_CONTROLS = ("sample_mean", "start")
 FALLBACKS = ("zero", "previous_plan")
 
@@ -118,7 +118,7 @@ class Options:
     slack_linear_weight: float = 0.0
     quadrature: str = "exact"
     units: str = "physical"
-    constraint_points: str = "nodes_and_start"
+    constraint_points: str = "flown"
     warm_start: bool = True
     max_iterations: int = 1000
     control_period: float = 0.0
@@ -176,6 +176,7 @@ class Options:
             {
                 lib.MPC3_POINTS_NODES_AND_START: "nodes_and_start",
                 lib.MPC3_POINTS_NODES: "nodes",
+                lib.MPC3_POINTS_FLOWN: "flown",
             },
             "constraint_points",
         )
@@ -345,6 +346,7 @@ class COptions:
         raw.constraint_points = {
             "nodes_and_start": lib.MPC3_POINTS_NODES_AND_START,
             "nodes": lib.MPC3_POINTS_NODES,
+            "flown": lib.MPC3_POINTS_FLOWN,
         }[s["constraint_points"]]
         raw.warm_start = 1 if s["warm_start"] else 0
         raw.max_iterations = s["max_iterations"]

@@ -14,7 +14,8 @@ namespace {
 const double inf = std::numeric_limits<double>::infinity();
 
 // Worst violation of the hard limits of options o by the controller's last plan, relative to
-// the limit, at its constraint points: the nodes (u and v), t0 (u, kNodesAndStart), t0 + Ts (v).
+// the limit, at its constraint points: the nodes (u and v; under kFlown with the sample mean no v
+// within the first period), and unless kNodes the applied control and the velocity at t0 + Ts.
 template <int N, int Q>
 double hard_violation(const mpc3::Controller<N, Q>& c, const mpc3::Options<Q>& o,
                       const typename mpc3::Controller<N, Q>::Result& r) {
@@ -28,12 +29,15 @@ double hard_violation(const mpc3::Controller<N, Q>& c, const mpc3::Options<Q>& o
   };
   for (int a = 0; a < Q; ++a) {
     const bool hard_u = o.u_softness(a) == 0, hard_v = o.v_softness(a) == 0;
+    const bool flown = o.constraint_points == mpc3::ConstraintPoints::kFlown && o.sample_mean();
     for (int k = 0; k <= N; ++k) {
       const double t = h * (ops.nodes(k) + 1);
       if (hard_u) worst = std::fmax(worst, excess(p.control(t)(a), o.u_min(a), o.u_max(a)));
-      if (hard_v) worst = std::fmax(worst, excess(p.velocity(t)(a), o.v_min(a), o.v_max(a)));
+      // within the first period a hold flies a linear velocity, not the plan's (kFlown)
+      if (hard_v && !(flown && t < o.control_period))
+        worst = std::fmax(worst, excess(p.velocity(t)(a), o.v_min(a), o.v_max(a)));
     }
-    if (o.constraint_points == mpc3::ConstraintPoints::kNodesAndStart) {
+    if (o.constraint_points != mpc3::ConstraintPoints::kNodes) {
       if (hard_u) worst = std::fmax(worst, excess(r.control(a), o.u_min(a), o.u_max(a)));
       if (hard_v && o.control_period > 0)
         worst = std::fmax(worst, excess(p.velocity(o.control_period)(a), o.v_min(a), o.v_max(a)));

@@ -1,16 +1,21 @@
 // The control period (Options::control_period, applied_control): the sample-mean control is the
 // plan's mean over [t0, t0 + Ts] (checked by an independent quadrature), hard limits hold on the
 // applied control and on the velocity at t0 + Ts in a zero-order-hold loop, and the closed loop
-// at Ts = 1 s with a heavy control weight no longer limit-cycles (it does with u(t0)).
+// at Ts = 1 s with a heavy control weight no longer limit-cycles (it does with u(t0)). The default
+// constraint points (kFlown) leave the velocity at the nodes within the first period free: what
+// a hold flies there is linear from v0 to v(t0 + Ts).
 #include <mpc3/controller.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "check.hpp"
 #include "random.hpp"
 
 namespace {
+
+const double inf = std::numeric_limits<double>::infinity();
 
 // mean_{[0, Ts]} u(t) = (v(Ts) - v0) / Ts, by quadrature of the planned control.
 // Three axes, as no_limit_cycle's controller: one size less to compile.
@@ -159,6 +164,95 @@ void no_limit_cycle() {
   CHECK(mean.final_error < 0.01);
 }
 
+// ConstraintPoints::kFlown: with the sample mean the velocity rows of the nodes within the first
+// period, and only those, are withdrawn (an independent node formula: t_k = h (cos((k + 1/2) pi
+// / (n + 1)) + 1)); without the sample mean (u(t0), or no period) the QP is kNodesAndStart's.
+void flown_rows() {
+  constexpr int N = 8;
+  using C = mpc3::Controller<N, 1>;
+  static C flown, start;
+  constexpr int rb = C::kRowsPerAxis, nv = C::kVariables;
+  const double pi = std::acos(-1.0);
+  for (int variant = 0; variant < 3; ++variant) {
+    mpc3::Options<1> o;
+    o.horizon = 10;
+    o.control_period = variant == 2 ? 0 : 1;
+    o.applied_control = variant == 1 ? mpc3::AppliedControl::kStart : mpc3::AppliedControl::kSampleMean;
+    o.u_min(0) = -0.3, o.u_max(0) = 0.3, o.v_min(0) = -0.5, o.v_max(0) = 0.4;
+    o.constraint_points = mpc3::ConstraintPoints::kFlown;
+    CHECK(flown.configure(o) == mpc3::Status::kOptimal);
+    o.constraint_points = mpc3::ConstraintPoints::kNodesAndStart;
+    CHECK(start.configure(o) == mpc3::Status::kOptimal);
+    const Eigen::Matrix<double, 1, 1> x(2.0), v(0.1), t(0.0);
+    double A[2][rb * nv], lo[2][rb], hi[2][rb];
+    flown.assemble(x, v, t, t, nullptr, nullptr, A[0], lo[0], hi[0], nullptr);
+    start.assemble(x, v, t, t, nullptr, nullptr, A[1], lo[1], hi[1], nullptr);
+    int withdrawn = 0;
+    for (int r = 0; r < rb; ++r) {
+      for (int j = 0; j < nv; ++j) CHECK(A[0][r * nv + j] == A[1][r * nv + j]);
+      const int k = r - C::Transcription::kVelocityRow0;  // a velocity node row's node
+      const bool inside = k >= 0 && k <= N && 5 * (std::cos((k + 0.5) * pi / (N + 1)) + 1) < 1;
+      if (variant == 0 && inside) {
+        CHECK(std::isfinite(lo[1][r]) && std::isfinite(hi[1][r]));
+        CHECK(lo[0][r] == -inf && hi[0][r] == inf);
+        ++withdrawn;
+      } else {
+        CHECK(lo[0][r] == lo[1][r] && hi[0][r] == hi[1][r]);
+      }
+    }
+    if (variant == 0) CHECK(withdrawn == 2);  // the nodes at 0.076 s and 0.670 s
+  }
+}
+
+// bench/m7's loop (three axes, Ts 0.5 s, horizon 10 s, docking limits, a disturbance, a target
+// change half-way) under each constraint-point set: kNodesAndStart's first-node velocity row takes
+// turns with the one at t0 + Ts in the cruise at the limit; kFlown has a fraction of the changes,
+// at no higher closed-loop cost and no larger speed excess.
+struct CruiseStats {
+  double changes = 0, cost = 0, v_excess = 0;
+};
+
+template <int N>
+CruiseStats cruise(mpc3::ConstraintPoints points) {
+  static mpc3::Controller<N, 3> c;
+  mpc3::Options<3> o;
+  o.horizon = 10;
+  o.control_period = 0.5;
+  o.constraint_points = points;
+  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
+  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(5);
+  Eigen::Vector3d x(1.0, -0.6, 0.3), v(0, 0.01, 0), target = Eigen::Vector3d::Zero();
+  CruiseStats s;
+  long changes = 0;
+  for (int k = 0; k < 400; ++k) {
+    const auto r = c.step(x, v, target);
+    CHECK(r.status == mpc3::Status::kOptimal);
+    if (k > 0) changes += r.iterations;
+    s.cost += 0.5 * (r.control.squaredNorm() + (x - target).squaredNorm());
+    x += 0.5 * v + 0.125 * r.control;
+    v += 0.5 * r.control;
+    for (int a = 0; a < 3; ++a) v(a) += 1e-4 * rng.uniform(-1, 1);
+    s.v_excess = std::fmax(s.v_excess, v.cwiseAbs().maxCoeff() - 0.02);
+    if (k == 200) target = Eigen::Vector3d(0.5, -0.5, 0.5);
+  }
+  s.changes = double(changes) / 399;
+  return s;
+}
+
+template <int N>
+void flown_cruise() {
+  const CruiseStats start = cruise<N>(mpc3::ConstraintPoints::kNodesAndStart);
+  const CruiseStats flown = cruise<N>(mpc3::ConstraintPoints::kFlown);
+  std::printf("n=%d bench/m7's loop, active-set changes a step / closed-loop cost / speed excess: "
+              "nodes and start %.3f / %.6f / %.2e, flown %.3f / %.6f / %.2e\n",
+              N, start.changes, start.cost, start.v_excess, flown.changes, flown.cost, flown.v_excess);
+  CHECK(flown.changes <= 0.5 * start.changes);
+  CHECK(flown.cost <= start.cost * (1 + 1e-4));
+  CHECK(flown.v_excess <= start.v_excess + 2e-5);
+}
+
 void invalid_periods() {
   static mpc3::Controller<3, 1> c;
   mpc3::Options<1> o;
@@ -190,6 +284,9 @@ int main() {
   hard_limits();
   no_limit_cycle<3>();
   no_limit_cycle<8>();
+  flown_rows();
+  flown_cruise<3>();
+  flown_cruise<8>();
   invalid_periods();
   return check::summary("test_sample_period");
 }

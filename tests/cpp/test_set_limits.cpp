@@ -200,7 +200,8 @@ void exact_penalty_when_the_limit_cannot_hold() {
   const auto r = c.step(x, v, Axes::Zero());
   CHECK(r.status == mpc3::Status::kOptimal);
   CHECK(c.plan().slack > 1e-3);
-  CHECK(r.control.cwiseAbs().maxCoeff() <= 0.01 * (1 + 1e-12));  // the hard control limit
+  CHECK(r.control.cwiseAbs().maxCoeff() <= 0.01 * (1 + 1e-9));  // the hard control limit, to the
+                                                                 // certificate's tolerance
   o.slack_linear_weight = -1;
   CHECK(c.configure(o) == mpc3::Status::kInvalidData);
   o.slack_linear_weight = 0;

@@ -120,7 +120,7 @@ def zero_or(strategy):
 
 QUADRATURES = st.sampled_from(["exact", "fejer"])
 UNITS = st.sampled_from(["physical", "tau"])
-CONSTRAINT_POINTS = st.sampled_from(["nodes_and_start", "nodes"])
+CONSTRAINT_POINTS = st.sampled_from(["flown", "nodes_and_start", "nodes"])
 APPLIED_CONTROLS = st.sampled_from(["sample_mean", "start"])
 FALLBACKS = st.sampled_from(["zero", "previous_plan"])
 PERIOD_FRACTION = st.one_of(st.just(0.0), st.floats(0.01, 1.0))  # of the horizon; 0: none
@@ -231,7 +231,10 @@ def tolerance(lo, hi, plan, data):
 
 
 def outside(values, lo, hi, tol, what):
-    """Messages for the axes (columns) of values that lie outside [lo - tol, hi + tol]."""
+    """Messages for the axes (columns) of values that lie outside [lo - tol, hi + tol] (none for
+    no values)."""
+    if len(values) == 0:
+        return []
     excess = np.max(np.maximum(lo - values, values - hi), axis=0)
     return [f"{what}, axis {a}: {values[:, a]} outside [{lo[a]}, {hi[a]}] by {excess[a]:.3g} > "
             f"tolerance {tol[a]:.3g}" for a in range(values.shape[1]) if excess[a] > tol[a]]
@@ -240,10 +243,12 @@ def outside(values, lo, hi, tol, what):
 def hard_limit_violations(ctl, result, options, state):
     """Where an optimal plan breaks a hard limit by more than tolerance(), in the user's units, at
     the points the problem constrains: the control and the velocity at the plan's n+1 nodes, and
-    with constraint_points="nodes_and_start" the applied control (the step's result) and, with a
-    control period, the velocity at its end. The rounding scale of a value from the plan (h =
-    horizon / 2, |T_k| <= 1 and |beta_k| <= 2 on [-1, 1]): sum |alpha| / h^2 for a control,
-    |v0| + 2 sum |alpha| / h for a velocity."""
+    with constraint_points="nodes_and_start" or "flown" the applied control (the step's result)
+    and, with a control period, the velocity at its end; "flown" with the sample mean not the
+    velocity at the nodes within (0, control_period), where a hold flies a linear velocity, not
+    the plan's. The rounding scale of a value from the plan (h = horizon / 2, |T_k| <= 1 and
+    |beta_k| <= 2 on [-1, 1]): sum |alpha| / h^2 for a control, |v0| + 2 sum |alpha| / h for a
+    velocity."""
     x, v, xt, vt = state
     h = options["horizon"] / 2
     alpha = np.abs(result.alpha).sum(axis=1)
@@ -251,8 +256,13 @@ def hard_limit_violations(ctl, result, options, state):
                0.0 if vt is None else np.max(np.abs(vt)) / h)  # the step's data, control units
     u_tol = tolerance(options["u_min"], options["u_max"], alpha / h**2, data)
     v_tol = tolerance(options["v_min"], options["v_max"], np.abs(v) + 2 * alpha / h, data * h)
+    ts = options["control_period"]
+    flown_mean = (options["constraint_points"] == "flown" and ts > 0
+                  and options["applied_control"] == "sample_mean")
     _, velocity, control = ctl.evaluate(ctl.node_times)
-    start = options["constraint_points"] == "nodes_and_start"
+    if flown_mean:
+        velocity = velocity[ctl.node_times >= ts]
+    start = options["constraint_points"] in ("nodes_and_start", "flown")
     broken = []
     if options["u_softness"] == 0:
         broken += outside(control, options["u_min"], options["u_max"], u_tol,

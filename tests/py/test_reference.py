@@ -307,7 +307,7 @@ def random_options(rng, q):
         slack_weight=float(10 ** rng.uniform(1, 5)),
         quadrature=str(rng.choice(["exact", "fejer"])),
         units=str(rng.choice(["physical", "tau"])),
-        constraint_points=str(rng.choice(["nodes_and_start", "nodes"])),
+        constraint_points=str(rng.choice(["flown", "nodes_and_start", "nodes"])),
         # the exact penalty (one more row, s >= 0) on a third of them
         slack_linear_weight=float(10 ** rng.uniform(-2, 4)) if rng.random() < 0.3 else 0.0,
     )
