@@ -718,6 +718,32 @@ def test_sample_mean_control_is_the_plans_mean_over_the_period():
         np.testing.assert_allclose(r.control, c.evaluate(0.0)[2], rtol=1e-12, atol=1e-15)
 
 
+def test_flown_points_drop_only_the_velocity_limits_inside_the_first_period():
+    """The default constraint points, "flown": with the sample mean the velocity rows of the nodes
+    within (0, control_period) have infinite bounds, every other row is "nodes_and_start"'s;
+    with u(t0) applied the two QPs are the same."""
+    assert Options().constraint_points == "flown"
+    n, ts = 8, 1.0
+    state = (np.array([2.0]), np.array([0.1]), np.array([0.0]))
+    for applied in ("sample_mean", "start"):
+        opts = dict(horizon=10.0, control_period=ts, applied_control=applied, u_min=-0.3,
+                    u_max=0.3, v_min=-0.5, v_max=0.4)
+        with Controller(n, 1, constraint_points="flown", **opts) as a, \
+                Controller(n, 1, constraint_points="nodes_and_start", **opts) as b:
+            qa, qb = a.qp(*state), b.qp(*state)
+            np.testing.assert_array_equal(qa.A, qb.A)
+            # rows of the axis: control at the n + 1 nodes, the applied control, velocity at the
+            # n + 1 nodes, velocity at t0 + Ts (icc_transcription.hpp)
+            inside = np.zeros(len(qa.lo), dtype=bool)
+            if applied == "sample_mean":
+                inside[n + 2:2 * n + 3] = a.node_times < ts
+            assert inside.sum() == (2 if applied == "sample_mean" else 0)  # 0.076 s, 0.670 s
+            assert np.all(np.isinf(qa.lo[inside])) and np.all(np.isinf(qa.hi[inside]))
+            assert np.all(np.isfinite(qb.lo[inside])) and np.all(np.isfinite(qb.hi[inside]))
+            np.testing.assert_array_equal(qa.lo[~inside], qb.lo[~inside])
+            np.testing.assert_array_equal(qa.hi[~inside], qb.hi[~inside])
+
+
 # ---- set_limits: the bounds-only update ------------------------------------------------------
 def test_set_limits_is_configure_with_those_limits():
     a, b = Controller(N, Q, **OPTS), Controller(N, Q, **OPTS)
