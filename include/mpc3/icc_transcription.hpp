@@ -14,10 +14,10 @@
 // AppliedControl::kSampleMean and a control period Ts > 0 the mean over the period,
 // (v(t0 + Ts) - v0) / Ts = beta(tau_s) alpha / (h Ts) with tau_s = 2 Ts / dt - 1. The last two
 // kinds of rows have bounds +-inf under ConstraintPoints::kNodes, and the velocity row at t0 + Ts
-// also without a period. ConstraintPoints::kFlown with the sample mean withdraws the velocity rows
-// of the nodes within the first period too (node_within_first_period). (The velocity at tau = -1 is the
-// measured v0, not a decision, so it gets no row.) Physical units: the rows read u and v; tau
-// units: h^2 u and h v, as in the paper.
+// also without a period. ConstraintPoints::kFlown with the sample mean withdraws the velocity
+// rows of the nodes within the first period too (node_within_first_period). (The velocity at
+// tau = -1 is the measured v0, not a decision, so it gets no row.) Physical units: the rows read
+// u and v; tau units: h^2 u and h v, as in the paper.
 #pragma once
 
 #include "block_qp.hpp"
@@ -138,7 +138,8 @@ struct IccTranscription {
       lo(kSampleVelocityRow) = -inf, hi(kSampleVelocityRow) = inf;
     if (o.constraint_points == ConstraintPoints::kFlown && o.sample_mean())
       for (int k = 0; k < kCoeffs; ++k)
-        if (node_within_first_period(o, k)) lo(kVelocityRow0 + k) = -inf, hi(kVelocityRow0 + k) = inf;
+        if (node_within_first_period(o, k))
+          lo(kVelocityRow0 + k) = -inf, hi(kVelocityRow0 + k) = inf;
   }
 
   // True if node k lies within (t0, t0 + Ts): under ConstraintPoints::kFlown with a sample-mean
