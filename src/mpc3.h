@@ -91,7 +91,8 @@ typedef struct mpc3_options {
   int units;                      /* MPC3_UNITS_*, controller only */
   int constraint_points;          /* MPC3_POINTS_*, controller only */
   int warm_start;                 /* nonzero (default): start from the previous working set
-                                     (controller: a step whose target jumped starts cold) */
+                                     (controller: a step whose target jumped starts from the
+                                     last jump's, mirrored per axis) */
   int max_iterations;             /* > 0, active-set changes per solve, default 1000 */
   double control_period;          /* Ts [s] the control is held for, 0 <= Ts <= horizon; default 0
                                      (unknown: u(t0) is applied), controller only */

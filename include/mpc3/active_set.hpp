@@ -104,6 +104,23 @@ class ActiveSetSolver {
       if (row_[k] >= first) remove(k);
   }
 
+  // The working set's members, (row, side) for k < num_active() (side +1 upper, -1 lower, 0 an
+  // equality), for a caller that keeps one to start a later solve from (seed).
+  int member_row(int k) const { return row_[k]; }
+  int member_side(int k) const { return side_[k]; }
+
+  // Start the next solve from the members (row[k], side[k]), k < count, instead of the last
+  // working set. Each enters with multiplier 0, so the set is dual feasible whatever it is, and
+  // a legal start; a member dependent on those before it is left out. The solve then removes
+  // the members that do not belong (zero steps) and adds what is missing, as after any warm
+  // start; one whose bounds no longer suit (working_set_valid) makes it start cold.
+  void seed(const Rows& rows, const int* row, const std::int8_t* side, int count) {
+    reset();
+    v_ = nullptr;  // the shifts of the bounds are the next solve's (vdot_), not a stale v's
+    for (int k = 0; k < count; ++k)
+      if (append(rows, row[k], side[k])) lambda_[num_active_ - 1] = 0;
+  }
+
   void set_max_iterations(int n) { max_iterations_ = n > 0 ? n : 1; }
   int max_iterations() const { return max_iterations_; }
   int iterations() const { return iterations_; }

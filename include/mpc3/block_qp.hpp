@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "active_set.hpp"
@@ -262,6 +263,7 @@ class BlockQp {
   }
 
   int num_coupled() const { return rows_.num_coupled_; }
+  int first_coupled() const { return rows_.first_coupled_; }
   bool has_slack_row() const { return rows_.has_slack_row(); }
 
   // The exact penalty: mu s in the cost beside rho/2 s^2 (set_axis's rho), with the row s >= 0;
@@ -312,11 +314,13 @@ class BlockQp {
 
   // One MPC step from the state: z = (x0 - xt, v0, vt) per axis, then solve(). A non-finite entry
   // gives kInvalidData and changes nothing. Otherwise the previous step's coupled rows are
-  // withdrawn (a new state needs its own), and warm_start = false forgets the working set.
+  // withdrawn (a new state needs its own), and warm_start = false forgets the working set, or
+  // with seed_count > 0 starts from the seed's members instead (ActiveSetSolver::seed).
   template <typename Axes>
   Status solve_state(const Axes& position, const Axes& velocity, const Axes& target_position,
                      const Axes& target_velocity, bool warm_start, Eigen::Matrix<S, 3, Q>& z,
-                     Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
+                     Eigen::Matrix<S, NB, Q>& alpha, S& slack, const int* seed_row = nullptr,
+                     const std::int8_t* seed_side = nullptr, int seed_count = 0) {
     solver_.clear_iterations();
     z.row(0) = (position - target_position).transpose();
     z.row(1) = velocity.transpose();
@@ -324,7 +328,10 @@ class BlockQp {
     if (!z.allFinite() || !position.allFinite() || !target_position.allFinite())
       return Status::kInvalidData;
     clear_coupled();
-    if (!warm_start) solver_.reset();
+    if (seed_count > 0)
+      solver_.seed(rows_, seed_row, seed_side, seed_count);
+    else if (!warm_start)
+      solver_.reset();
     return solve(z, alpha, slack);
   }
 

@@ -67,7 +67,8 @@ struct Options {
   Scalar control_period = 0;                // Ts [s], 0 <= Ts <= horizon; 0: unknown (u(t0))
   AppliedControl applied_control = AppliedControl::kSampleMean;
   Fallback fallback = Fallback::kZero;
-  bool warm_start = true;  // from the last working set; a target jump starts cold (Controller)
+  bool warm_start = true;  // from the last working set; a target jump from the last jump's
+                           // (Controller::start); false: every step cold
   int max_iterations = 1000;
 
   // True if a step returns the sample mean (and gets rows at t0 + Ts).

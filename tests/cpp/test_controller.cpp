@@ -304,9 +304,8 @@ void identical_axes_step_as_per_axis() {
 
 }  // namespace
 
-// A target that jumps (farther than the chaser is from the old target) starts the step cold: the
-// same plan and iterations as a reset controller. A target that moves along keeps the warm start.
-void target_jump_starts_cold() {
+// A target that moves along keeps the warm start: fewer changes than a cold step.
+void small_target_move_stays_warm() {
   static mpc3::Controller<3, 3> c, fresh;
   const mpc3::Options<3> o = docking_options();
   CHECK(c.configure(o) == mpc3::Status::kOptimal && fresh.configure(o) == mpc3::Status::kOptimal);
@@ -316,7 +315,6 @@ void target_jump_starts_cold() {
     x += 0.5 * v + 0.125 * r.control;
     v += 0.5 * r.control;
   }
-  // a small move of the target: warm (no active-set change), where a cold start needs some
   target << 1e-3, 0, 0;
   fresh.reset();
   const auto near_cold = fresh.step(x, v, target);
@@ -324,13 +322,81 @@ void target_jump_starts_cold() {
   CHECK(near.status == mpc3::Status::kOptimal && near_cold.status == mpc3::Status::kOptimal);
   if (!CHECK(near.iterations < near_cold.iterations))
     std::printf("    small move: %d iterations warm, %d cold\n", near.iterations, near_cold.iterations);
-  // a jump: the step is the cold one
-  target << 3, -3, 3;
-  fresh.reset();
-  const auto jump_cold = fresh.step(x, v, target);
-  const auto jump = c.step(x, v, target);
-  CHECK(jump.status == mpc3::Status::kOptimal);
-  CHECK(jump.iterations == jump_cold.iterations && jump.control == jump_cold.control);
+}
+
+// A target that jumps (farther than the chaser is from the old target) starts from the last
+// jump's working set, mirrored per axis (Controller::start). On bench/m7's loop (Ts 0.5 s,
+// docking limits, a target change to the first transfer's mirror) and then 40 random jumps of
+// 0.2 to 2.2 m, stepped beside a twin that is reset before every jump (a cold start): the same
+// optima to the certificate's tolerance, far fewer changes. Also: with warm_start = false every
+// step is cold (a twin reset before every step, to the bit), and a jump with a NaN target
+// changes nothing (a copy steps on to the bit).
+template <int N, int Q>
+void target_jump_starts_from_the_last_one() {
+  using C = mpc3::Controller<N, Q>;
+  using Axes = Eigen::Matrix<double, Q, 1>;
+  static C c, cold, never, reset_each;
+  mpc3::Options<Q> o;
+  o.horizon = 10;
+  o.control_period = 0.5;
+  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
+  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
+  CHECK(c.configure(o) == mpc3::Status::kOptimal && cold.configure(o) == mpc3::Status::kOptimal);
+  CHECK(reset_each.configure(o) == mpc3::Status::kOptimal);
+  o.warm_start = false;
+  CHECK(never.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(17);
+  const double x0[6] = {1.0, -0.6, 0.3, 0.8, -0.4, 0.5};
+  Axes x, v = Axes::Zero(), target = Axes::Zero();
+  for (int a = 0; a < Q; ++a) x(a) = x0[a % 6];
+  long seeded = 0, reset = 0;
+  int seeded_worst = 0, reset_worst = 0, jumps = 0, mirrored = -1;
+  double worst_difference = 0;
+  for (int k = 0; k < 400 + 40 * 150; ++k) {
+    const bool jump = k == 201 || (k > 400 && (k - 400) % 150 == 1);
+    if (jump) {
+      cold.reset();
+      if (k == 401) {  // a NaN target at a jump changes nothing
+        static C copy;
+        copy = c;
+        Axes bad = target;
+        bad(0) = std::nan("");
+        CHECK(c.step(x, v, bad).status == mpc3::Status::kInvalidData);
+        const auto a = c.step(x, v, target), b = copy.step(x, v, target);
+        CHECK(a.status == b.status && a.iterations == b.iterations && a.control == b.control);
+        c = copy;
+      }
+    }
+    const auto r = c.step(x, v, target), rc = cold.step(x, v, target);
+    CHECK(r.status == mpc3::Status::kOptimal && rc.status == mpc3::Status::kOptimal);
+    worst_difference = std::fmax(worst_difference, (r.control - rc.control).cwiseAbs().maxCoeff());
+    if (k < 300) {  // warm_start = false: every step as after reset()
+      reset_each.reset();
+      const auto a = never.step(x, v, target), b = reset_each.step(x, v, target);
+      CHECK(a.status == b.status && a.iterations == b.iterations && a.control == b.control);
+    }
+    if (jump) {
+      seeded += r.iterations, reset += rc.iterations, ++jumps;
+      seeded_worst = std::max(seeded_worst, r.iterations), reset_worst = std::max(reset_worst, rc.iterations);
+      if (k == 201) mirrored = r.iterations;
+    }
+    x += 0.5 * v + 0.125 * r.control;
+    v += 0.5 * r.control;
+    for (int a = 0; a < Q; ++a) v(a) += 1e-4 * rng.uniform(-1, 1);
+    if (k == 200)
+      for (int a = 0; a < Q; ++a) target(a) = x0[a % 6] > 0 ? -0.5 : 0.5;  // the mirror of the first
+    if (k >= 400 && (k - 400) % 150 == 0)
+      for (int a = 0; a < Q; ++a) target(a) = x(a) + rng.uniform(-1, 1) * rng.uniform(0.2, 2.2);
+  }
+  std::printf("<%d,%d> %d target jumps: active-set changes a jump from the last jump's set %.1f "
+              "(worst %d), cold %.1f (worst %d); the mirrored transfer %d; largest control "
+              "difference %.1e\n",
+              N, Q, jumps, double(seeded) / jumps, seeded_worst, double(reset) / jumps, reset_worst,
+              mirrored, worst_difference);
+  CHECK(2 * seeded <= reset);
+  CHECK(seeded_worst <= reset_worst);
+  CHECK(mirrored <= 2);
+  CHECK(worst_difference <= 1e-10);
 }
 
 int main() {
@@ -345,7 +411,9 @@ int main() {
   invalid_input_changes_nothing();
   infeasible_is_reported_and_recovered();
   float_agrees_with_double();
-  target_jump_starts_cold();
+  small_target_move_stays_warm();
+  target_jump_starts_from_the_last_one<3, 3>();
+  target_jump_starts_from_the_last_one<8, 6>();
   identical_axes_step_as_per_axis();
   return check::summary("test_controller");
 }
