@@ -302,11 +302,11 @@ class Controller {
     int n = 0;
     for (int k = 0; k < solver.num_active(); ++k) {
       if (solver.member_row(k) >= qp_.first_coupled()) continue;
-      jump_start_.row[n] = static_cast<std::int16_t>(solver.member_row(k));
+      jump_start_.row[n] = static_cast<RowIndex>(solver.member_row(k));
       jump_start_.side[n] = static_cast<std::int8_t>(solver.member_side(k));
       ++n;
     }
-    jump_start_.count = n;
+    jump_start_.count = static_cast<std::uint8_t>(n);
     for (int a = 0; a < Q; ++a) jump_start_.positive[a] = e(a) > 0;
   }
 
@@ -434,9 +434,13 @@ class Controller {
   Opts options_;
   Plan<N, Q, Scalar> plan_;
   int plan_age_ = 0;  // failed steps since plan_ was made
-  struct JumpStart {  // keep_jump_start
-    int count = 0;
-    std::int16_t row[kVariables];
+  // keep_jump_start's set (no keep-out rows), in bytes where the rows' indices fit (48 B -> 32 B
+  // at <3,3>)
+  using RowIndex = std::conditional_t<(kMaxRows < 256), std::uint8_t, std::int16_t>;
+  static_assert(kVariables < 256 && kMaxRows < 32768, "JumpStart's counts and indices");
+  struct JumpStart {
+    std::uint8_t count = 0;  // <= kVariables
+    RowIndex row[kVariables];
     std::int8_t side[kVariables];
     bool positive[Q];
   };
