@@ -344,7 +344,7 @@ class BlockQp {
   Status solve(const Eigen::Matrix<S, 3, Q>& z, Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
     solver_.clear_iterations();
     const int e = power_of_two_exponent(z.cwiseAbs().maxCoeff());
-    const S down = std::ldexp(S(1), -e);
+    const S down = power_of_two<S>(-e);
     for (int a = 0; a < Q; ++a) {
       const Eigen::Matrix<S, 3, 1> za = e == 0 ? z.col(a).eval() : (z.col(a) * down).eval();
       const int sa = Rows::stored(a);
@@ -372,7 +372,7 @@ class BlockQp {
     const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_, limit_, down);
     if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
-    const S up = std::ldexp(S(1), e);
+    const S up = power_of_two<S>(e);
     for (int a = 0; a < Q; ++a) {  // alpha = L^-T w
       const S* u = rinv_t_[Rows::stored(a)];
       const S* wa = w + a * NB;

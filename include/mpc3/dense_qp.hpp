@@ -170,7 +170,7 @@ class DenseQp {
     // The problem is homogeneous in (f, bounds): very large data is scaled by a power of two
     // (exact) so that L^-1 f and the multipliers cannot overflow.
     const int e = power_of_two_exponent(big);
-    const S down = std::ldexp(S(1), -e);
+    const S down = power_of_two<S>(-e);
     for (int j = 0; j < vars_; ++j) v_[j] = f[j] * down;
     lower_solve(l_, vars_, MaxVars, v_);  // v = L^-1 f
     for (int i = 0; i < rows_; ++i) {  // the bounds of the normalised rows (+-inf stays)
@@ -185,7 +185,7 @@ class DenseQp {
     const Status s = solver_.solve(rows_m_, v_, lo_, hi_);
     if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
-    const S up = std::ldexp(S(1), e);
+    const S up = power_of_two<S>(e);
     for (int j = 0; j < vars_; ++j) work_x_[j] = w[j];
     lower_transpose_solve(l_, vars_, MaxVars, work_x_);  // x = L^-T w
     // The solver certified the rows in w; x = L^-T w adds the rounding of that solve, about

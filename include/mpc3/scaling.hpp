@@ -23,4 +23,11 @@ int power_of_two_exponent(S big) {
   return e;
 }
 
+// 2^e; 1 without a libm call for e = 0, the ordinary step (two ldexp calls were 3 % of a warm
+// Controller<3,3> step on the M7).
+template <typename S>
+S power_of_two(int e) {
+  return e == 0 ? S(1) : std::ldexp(S(1), e);
+}
+
 }  // namespace mpc3
