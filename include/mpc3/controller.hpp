@@ -254,7 +254,7 @@ class Controller {
   // belongs to the old approach, and its rows have to come out again: over 66 random target
   // jumps of the docking loop a cold start took 1,065 active-set changes against 1,209 warm (the
   // worst 28 against 38). A jump instead starts from the working set that the last jump's step
-  // ended with (or the first step's after configure or reset), each axis's sides mirrored where
+  // ended with (or the first plan's since configure), each axis's sides mirrored where
   // its position error changed sign: a transfer is mostly the same rows, a saturated mean
   // control and the velocity at the nodes beyond t0 + Ts, whatever its length. On bench/m7's
   // loop and 40 random jumps of 0.2 to 2.2 m after it (test_controller's
@@ -275,7 +275,7 @@ class Controller {
       s.warm = false;
       return s;
     }
-    if (!plan_.valid) {  // the first step after configure or a reset, or after failures only
+    if (!plan_.valid) {  // no plan yet since configure: no target to tell a jump by; keep its set
       s.jump = true;
       return s;
     }
@@ -289,7 +289,8 @@ class Controller {
       s.row[k] = jump_start_.row[k];
       s.side[k] = jump_start_.side[k];
       const int a = s.row[k] / kRowsPerAxis;  // the slack row (kRows) belongs to no axis
-      if (s.row[k] < kRows && (e(a) > 0) != jump_start_.positive[a]) s.side[k] = std::int8_t(-s.side[k]);
+      if (s.row[k] < kRows && (e(a) > 0) != jump_start_.positive[a])
+        s.side[k] = static_cast<std::int8_t>(-s.side[k]);
     }
     return s;
   }
