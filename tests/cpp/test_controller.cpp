@@ -107,8 +107,10 @@ void hard_limits() {
 using C33 = mpc3::Controller<3, 3>;
 C33 warm, cold, counted;
 
-mpc3::Options<3> docking_options() {
-  mpc3::Options<3> o;
+// Horizon 10 s and the docking limits (|u| <= 0.01 soft 0.01, |v| <= 0.02 soft 0.1), no period.
+template <int Q = 3>
+mpc3::Options<Q> docking_options() {
+  mpc3::Options<Q> o;
   o.horizon = 10;
   o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
   o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
@@ -336,11 +338,8 @@ void target_jump_starts_from_the_last_one() {
   using C = mpc3::Controller<N, Q>;
   using Axes = Eigen::Matrix<double, Q, 1>;
   static C c, cold, never, reset_each;
-  mpc3::Options<Q> o;
-  o.horizon = 10;
+  mpc3::Options<Q> o = docking_options<Q>();
   o.control_period = 0.5;
-  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
-  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
   CHECK(c.configure(o) == mpc3::Status::kOptimal && cold.configure(o) == mpc3::Status::kOptimal);
   CHECK(reset_each.configure(o) == mpc3::Status::kOptimal);
   o.warm_start = false;

@@ -94,6 +94,16 @@ void hard_limits() {
   }
 }
 
+// Horizon 10 s and the docking limits: |u| <= 0.01 soft 0.01, |v| <= 0.02 soft 0.1.
+mpc3::Options<3> docking(double control_period) {
+  mpc3::Options<3> o;
+  o.horizon = 10;
+  o.control_period = control_period;
+  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
+  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
+  return o;
+}
+
 // The loop of issue 9: a heavy control weight, docking limits, Ts = 1 s, a few target changes.
 constexpr int kLeg = 300;  // steps per target
 
@@ -108,14 +118,10 @@ struct LoopStats {
 template <int N>
 LoopStats heavy_weight_loop(mpc3::AppliedControl applied) {
   static mpc3::Controller<N, 3> c;
-  mpc3::Options<3> o;
-  o.horizon = 10;
-  o.control_period = 1;
+  mpc3::Options<3> o = docking(1);
   o.applied_control = applied;
   o.control_weight.setConstant(100), o.position_weight.setConstant(1);
   o.velocity_weight.setConstant(10);
-  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
-  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
   CHECK(c.configure(o) == mpc3::Status::kOptimal);
   const Eigen::Vector3d targets[3] = {{2.5, -1.5, 1.0}, {-1.0, 1.5, 0.0}, {0.5, 0.5, -2.0}};
   Eigen::Vector3d x = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero(), last_u = v;
@@ -215,12 +221,8 @@ struct CruiseStats {
 template <int N>
 CruiseStats cruise(mpc3::ConstraintPoints points) {
   static mpc3::Controller<N, 3> c;
-  mpc3::Options<3> o;
-  o.horizon = 10;
-  o.control_period = 0.5;
+  mpc3::Options<3> o = docking(0.5);
   o.constraint_points = points;
-  o.u_min.setConstant(-0.01), o.u_max.setConstant(0.01), o.u_softness.setConstant(0.01);
-  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
   CHECK(c.configure(o) == mpc3::Status::kOptimal);
   check::Random rng(5);
   Eigen::Vector3d x(1.0, -0.6, 0.3), v(0, 0.01, 0), target = Eigen::Vector3d::Zero();
