@@ -16,7 +16,11 @@
 //     products(u, out): out_i = c_i . u for every row,   shared(i, u) = d_i . u,
 //     magnitude(i, u) >= sum_j |e_ij u_j| (either side; the rounding scale of row i),
 //     product_accurate(i, u) = c_i . u compensated (CompensatedDot: a certificate's close call),
-//     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0.
+//     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0,
+//     kBlocks (0: none) with kRowsPerBlock, block_norm2(b, u), block_gap(b), products(u, out,
+//     skip): rows [b kRowsPerBlock, (b + 1) kRowsPerBlock) of norm 1 acting on a block of the
+//     variables and the shared slack only, |u|^2 there, a lower bound on min(hi_i, -lo_i) over
+//     them for this solve's bounds, and the products of the blocks not skipped.
 // A provider may give the two sides different rows (d_i != 0: a soft row relaxes both bounds
 // with the same slack), so both sides of one row can be in W at once.
 //
@@ -94,6 +98,7 @@ class ActiveSetSolver {
     num_active_ = 0;
     y_valid_ = 0;
     for (int i = 0; i < kMaxRows; ++i) in_set_[i] = 0;
+    for (int b = 0; b < kBlocks; ++b) block_members_[b] = 0;
   }
 
   // Remove every working-set member whose row index is >= first (rows that are about to be
@@ -426,6 +431,7 @@ class ActiveSetSolver {
     lambda_[m] = 0;
     vdot_[m] = shift_of(rows, row, side);
     in_set_[row] = static_cast<std::uint8_t>(in_set_[row] | (side == 0 ? (kUpper | kLower) : flag_of(side)));
+    if (block_of(row) < kBlocks) ++block_members_[block_of(row)];
     num_active_ = m + 1;
     return true;
   }
@@ -435,6 +441,7 @@ class ActiveSetSolver {
     const int m = num_active_;
     if (y_valid_ > k) y_valid_ = k;
     in_set_[row_[k]] &= static_cast<std::uint8_t>(side_[k] == 0 ? 0 : ~flag_of(side_[k]));
+    if (block_of(row_[k]) < kBlocks) --block_members_[block_of(row_[k])];
     S a = d_[k];
     for (int i = k + 1; i < m; ++i) work_[i] = L(i, k);
     for (int j = k + 1; j < m; ++j) {
@@ -537,29 +544,62 @@ class ActiveSetSolver {
   // verdict, and the rows are not passed over a second time (a third of a warm step's work). It
   // checks them against their own tolerances; only if one is beyond its own does the full check
   // (check_rows, with the rounding of each product) run.
+  // With blocks (Rows::kBlocks > 0), a block that block_holds() proves within its bounds is
+  // neither multiplied nor scanned: near the target, where most steps are, every block.
   void most_violated(const Rows& rows, const S* lo, const S* hi, S extra, int& row, int& side) {
     S worst = 0, cert_worst = 0;
     side = 0;
     cert_side_ = 0;
-    rows.products(w_, products_);
-    const int n = rows.rows();
-    for (int i = 0; i < n; ++i) {
+    const auto scan = [&](int i) {
       const S c = products_[i], d = rows.shared(i, w_);
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
-      if (!(up > 0) && !(dn > 0)) continue;  // within its bounds (most rows): no tolerance needed
+      if (!(up > 0) && !(dn > 0)) return;  // within its bounds (most rows): no tolerance needed
       const std::uint8_t in = in_set_[i];
-      if (in_working_set(rows, i, in)) continue;
+      if (in_working_set(rows, i, in)) return;
       const S inv = rows.inv_norm(i);
       // once a row enters (side != 0) the certificate's verdict is not needed: only a row that
       // would beat the entering one needs its tolerance
-      if (side != 0 && !(up * inv > worst) && !(dn * inv > worst)) continue;
+      if (side != 0 && !(up * inv > worst) && !(dn * inv > worst)) return;
       const S own = tolerance(rows, i, lo, hi);
       track_violation(in, i, up, dn, own + extra / inv, inv, worst, row, side);
-      if (side != 0) continue;  // a row enters: the certificate's verdict is not needed
+      if (side != 0) return;  // a row enters: the certificate's verdict is not needed
       track_violation(in, i, up, dn, own, inv, cert_worst, cert_row_, cert_side_);
+    };
+    bool held[kBlocks] = {}, screened = false;
+    for (int b = 0; b < Rows::kBlocks; ++b) screened = (held[b] = block_holds(rows, b)) || screened;
+    if (!screened) {
+      rows.products(w_, products_);
+      for (int i = 0; i < rows.rows(); ++i) scan(i);
+    } else if constexpr (Rows::kBlocks > 0) {  // the blocks not held, then the rest
+      constexpr int kPer = Rows::kRowsPerBlock;
+      rows.products(w_, products_, held);
+      for (int b = 0; b < Rows::kBlocks; ++b)
+        for (int i = b * kPer; i < (held[b] ? b * kPer : (b + 1) * kPer); ++i) scan(i);
+      for (int i = Rows::kBlocks * kPer; i < rows.rows(); ++i) scan(i);
     }
-    // A row beyond its own tolerance (rare): the certificate's full check of every row decides.
-    if (side == 0 && cert_side_ != 0) check_rows(rows, lo, hi, cert_row_, cert_side_);
+    // A row beyond its own tolerance (rare): the certificate's full check of every row decides
+    // (with every product: a held block's were not formed).
+    if (side == 0 && cert_side_ != 0) {
+      if (screened) rows.products(w_, products_);
+      check_rows(rows, lo, hi, cert_row_, cert_side_);
+    }
+  }
+
+  // Block b's rows all hold at w, proven without their products. Its rows have norm 1 and act on
+  // the block's variables and the slack only, so |e . w| <= r, r the norm of w there (Cauchy-
+  // Schwarz); r below the provider's gap (<= every min(hi, -lo) of the block) puts every side
+  // strictly within its bound: the search's c + d - hi and d - c + lo are then negative as
+  // computed too, since the factor (1 + 64 (vars + 4) eps) exceeds the rounding of the products,
+  // of the rows' norms, of r^2 and of gap^2 (a normal number: no subnormal rounding beside it).
+  // A block with a W member is not held: certify() reads its members' products.
+  bool block_holds(const Rows& rows, int b) const {
+    if constexpr (Rows::kBlocks > 0) {
+      if (block_members_[b] != 0) return false;
+      const S gap = rows.block_gap(b), gap2 = gap * gap;
+      const S margin = 1 + S(64 * (rows.vars() + 4)) * eps();
+      return gap2 >= std::numeric_limits<S>::min() && rows.block_norm2(b, w_) * margin < gap2;
+    }
+    return false;
   }
 
   // One step of refinement of w on the active rows: E_W dw = b_W - E_W w (the minimum-norm
@@ -690,6 +730,13 @@ class ActiveSetSolver {
   S products_[kMaxRows];
   int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
+  // Screening (most_violated): each block's W members.
+  static constexpr int kBlocks = Rows::kBlocks > 0 ? Rows::kBlocks : 1;
+  static constexpr int block_of(int row) {
+    if constexpr (Rows::kBlocks > 0) return row / Rows::kRowsPerBlock;
+    return kBlocks;  // none
+  }
+  std::uint8_t block_members_[kBlocks];
 };
 
 }  // namespace mpc3

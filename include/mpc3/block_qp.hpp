@@ -48,6 +48,16 @@ struct AxisProblem {
   Eigen::Matrix<double, 3, 3> cost0;  // constant of the cost: z' cost0 z (for inspection)
 };
 
+// BlockRows::block_gap for one axis: a lower bound on min(hi + s v0, -(lo + s v0)) over its rows as
+// BlockQp::solve rounds them (fl(hi + fl(s v0))), from gap0 = min(hi, -lo) over the rows and
+// max_move = max |s| |v0| (each bound moves by at most that); 0 where it cannot tell. The margins
+// of 2^-12 exceed the rounding of the bounds' sums and of this formula, in float too.
+template <typename S>
+S screening_gap(S gap0, S max_move) {
+  const S g = (gap0 - max_move * (1 + S(1) / 4096)) * (1 - S(1) / 4096);
+  return g > 0 ? g : S(0);
+}
+
 // Rows provider: row i < RB Q belongs to axis i / RB; row RB Q + j is coupled row j. Upper side
 // [G_r, -s_r], lower side [-G_r, -s_r] (the slack relaxes both bounds), s_r = softness / sqrt(rho).
 template <int NB, int RB, int Q, typename S, int K = 0, bool Identical = false>
@@ -76,10 +86,33 @@ class BlockRows {
   bool sides_differ(int i) const { return soft(i) != 0; }
   S inv_norm(int) const { return 1; }  // rows are stored normalised (BlockQp)
   S shared(int i, const S* u) const { return -soft(i) * u[kSlack]; }
+  // Blocks (ActiveSetSolver's screening): rows [b RB, (b + 1) RB) act on variables
+  // [b NB, (b + 1) NB) and the slack only, and every row has norm 1 (BlockQp normalises them).
+  // block_gap(b) <= min(hi_i, -lo_i) over the block's rows for the bounds of this solve (BlockQp
+  // forms it with them; 0 where it cannot tell).
+  static constexpr int kBlocks = Q;
+  static constexpr int kRowsPerBlock = RB;
+  S block_gap(int b) const { return gap_[b]; }
+  // |u|^2 over block b's variables and the slack.
+  S block_norm2(int b, const S* u) const {
+    return Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + b * NB).squaredNorm() + u[kSlack] * u[kSlack];
+  }
+  // skip[b] leaves block b's entries of out unwritten.
+  void products(const S* u, S* out, const bool* skip) const {
+    for (int a = 0; a < Q; ++a)
+      if (!skip[a])
+        Eigen::Map<Eigen::Matrix<S, RB, 1>>(out + a * RB) =
+            g_[stored(a)].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
+    rest_products(u, out);
+  }
   void products(const S* u, S* out) const {
     for (int a = 0; a < Q; ++a)
       Eigen::Map<Eigen::Matrix<S, RB, 1>>(out + a * RB) =
           g_[stored(a)].lazyProduct(Eigen::Map<const Eigen::Matrix<S, NB, 1>>(u + a * NB));
+    rest_products(u, out);
+  }
+  // The rows after the blocks: the slack row's (0) and the coupled rows'.
+  void rest_products(const S* u, S* out) const {
     if (has_slack_row()) out[kSlackRow] = 0;  // all of it is the slack's part
     if constexpr (K > 0)
       for (int j = 0; j < num_coupled_; ++j) out[first_coupled_ + j] = coupled_[j].dot(CoupledSeg(u));
@@ -169,6 +202,7 @@ class BlockRows {
   S soft_[kMaxRows];  // every row's softness / sqrt(rho), normalised: block, slack (1), coupled
   static constexpr int kStore = K > 0 ? K : 1;  // no zero-length arrays
   Coupled coupled_[kStore];
+  S gap_[Q] = {};  // block_gap
   int num_coupled_ = 0;
   int first_coupled_ = kBlockRows;  // kBlockRows + 1 with the slack row
 };
@@ -231,8 +265,8 @@ class BlockQp {
     for (int k = 0; k < 3; ++k) lower_solve(l.data(), NB, NB, vz.col(k).data());
     vz_[sa] = vz.template cast<S>();
     row_scale_[sa] = scale.template cast<S>();
-    set_bounds(a, p.lo, p.hi);
     shift_[sa] = p.v0_shift.cwiseProduct(scale).template cast<S>();
+    set_bounds(a, p.lo, p.hi);
     sqrt_rho_ = S(std::sqrt(rho));
     if constexpr (K > 0) {
       if (a < 3 && basis) {  // rows b_k L^-T: the basis in the transformed variable
@@ -259,6 +293,8 @@ class BlockQp {
     for (int r = 0; r < RB; ++r) {  // the limits' own size (the tolerance of a row, not v0's)
       limit_[a * RB + r] = S(larger_finite_magnitude(lo(r), hi(r)) * scale(r));
     }
+    gap0_[sa] = hi_[sa].cwiseMin(-lo_[sa]).minCoeff();
+    max_shift_[sa] = shift_[sa].cwiseAbs().maxCoeff();
     set_slack_row_size();
   }
 
@@ -353,7 +389,9 @@ class BlockQp {
       if (e == 0) {
         Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] + shift;
         Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] + shift;
-      } else {
+        rows_.gap_[a] = screening_gap(gap0_[sa], max_shift_[sa] * std::fabs(za(1)));
+      } else {  // the screening's gap is left out for scaled data (0: never held)
+        rows_.gap_[a] = 0;
         Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] * down + shift;
         Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] * down + shift;
       }
@@ -443,6 +481,7 @@ class BlockQp {
   Eigen::Matrix<S, NB, 3> vz_[kStoredAxes];
   Eigen::Matrix<S, RB, 1> lo_[kStoredAxes], hi_[kStoredAxes], shift_[kStoredAxes];
   Eigen::Matrix<S, RB, 1> row_scale_[kStoredAxes];  // 1 / each row's norm before normalising
+  S gap0_[kStoredAxes] = {}, max_shift_[kStoredAxes] = {};  // screening_gap's data (set_bounds)
   S v_[kVars];                   // L^-1 F z per axis, then the slack's linear term
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
   S limit_[kRows];  // each row's size for its tolerance: |limit| normalised like its bounds

@@ -21,6 +21,7 @@ class DenseRows {
   using Scalar = S;
   static constexpr int kMaxVars = MaxVars;
   static constexpr int kMaxRows = MaxRows;
+  static constexpr int kBlocks = 0;  // no row acts on a part of the variables only (no screening)
 
   int rows() const { return rows_; }
   int vars() const { return vars_; }

@@ -1,6 +1,7 @@
 // The dense active-set solver against the KKT conditions, which certify the optimum of a strictly
 // convex QP independently of how it was found; infeasibility, warm start, the iteration cap,
 // the cold reset after a failure, and invalid data.
+#include <mpc3/block_qp.hpp>
 #include <mpc3/dense_qp.hpp>
 
 #include <cmath>
@@ -383,6 +384,82 @@ void compensated_dot_survives_cancellation() {
 
 }  // namespace
 
+// The screening of blocks (ActiveSetSolver::block_holds) on BlockRows built here: one block's
+// unconstrained minimiser just outside one of its rows, by (1 + eps) of a bound that every row
+// of the block shares. Its norm is then above the gap, so the block must be scanned, and the
+// solution must keep the row; a screen that held the block (a looser test than |w| < gap) would
+// return the minimiser itself and break the row by eps of its bound.
+void screened_block_keeps_a_row_just_violated() {
+  using Rows = mpc3::BlockRows<4, 10, 3, double>;
+  static Rows rows;
+  static mpc3::ActiveSetSolver<Rows> solver;
+  check::Random rng(5);
+  double lo[Rows::kMaxRows], hi[Rows::kMaxRows], v[Rows::kMaxVars];
+  double worst = 0;
+  for (int t = 0; t < 400; ++t) {
+    const double bound = std::pow(10.0, rng.uniform(-6, 6)), excess = std::pow(10.0, rng.uniform(-12, 0));
+    for (int a = 0; a < 3; ++a) {
+      for (int r = 0; r < 10; ++r) {
+        Eigen::Vector4d g;
+        for (int j = 0; j < 4; ++j) g(j) = rng.normal();
+        rows.g_[a].row(r) = g.normalized().transpose();  // hard rows of norm 1
+        rows.soft_[a * 10 + r] = 0;
+        lo[a * 10 + r] = -bound, hi[a * 10 + r] = bound;
+      }
+      rows.gap_[a] = bound;  // exact: every row's min(hi, -lo)
+    }
+    for (double& x : v) x = 0;
+    const int a = t % 3, r = int(rng.uniform() * 10);
+    const double side = rng.uniform() < 0.5 ? -1 : 1;
+    for (int j = 0; j < 4; ++j) v[a * 4 + j] = -side * (1 + excess) * bound * rows.g_[a](r, j);
+    if (t % 2) solver.reset();  // cold, or warm from the last problem's set
+    CHECK(solver.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
+    const double value = rows.dot(a * 10 + r, 1, solver.w());
+    worst = std::fmax(worst, (std::fabs(value) - bound) / bound);
+  }
+  std::printf("screening: a row broken by 1e-12..1 of its bound, after the solve at most %.1e of it\n", worst);
+  CHECK(worst <= 1e-9);
+}
+
+// screening_gap never exceeds the gap of the bounds BlockQp::solve forms, fl(hi + fl(s v0)) and
+// fl(lo + fl(s v0)): over magnitudes from 1e-30 to 1e30 and shifts that nearly close the gap.
+template <typename S>
+void screening_gap_is_a_lower_bound() {
+  check::Random rng(sizeof(S));
+  int violations = 0, positive = 0;
+  for (int t = 0; t < 20000; ++t) {
+    const double scale = std::pow(10.0, rng.uniform(-30, 30));
+    S lo[10], hi[10], s[10];
+    double least = 1e300, largest_s = 0;
+    for (int r = 0; r < 10; ++r) {
+      hi[r] = S(scale * (1 + rng.uniform())), lo[r] = -S(scale * (1 + rng.uniform()));
+      s[r] = S(rng.uniform() < 0.3 ? 0.0 : rng.normal());
+      least = std::fmin(least, std::fmin(double(hi[r]), -double(lo[r])));
+      largest_s = std::fmax(largest_s, std::fabs(double(s[r])));
+    }
+    // moves of the bounds up to 1.2 times the gap, or within 1e-9 .. 1e-1 of closing it
+    const double f = rng.uniform() < 0.5 ? 1.2 * rng.uniform() : 1 - std::pow(10.0, rng.uniform(-9, -1));
+    const S v0 = S((rng.uniform() < 0.5 ? -1 : 1) * f * least / largest_s);
+    S gap0 = std::numeric_limits<S>::infinity(), move = 0;
+    for (int r = 0; r < 10; ++r) {
+      gap0 = std::fmin(gap0, std::fmin(hi[r], -lo[r]));
+      move = std::fmax(move, std::fabs(s[r]) * std::fabs(v0));
+    }
+    S gap = std::numeric_limits<S>::infinity();
+    for (int r = 0; r < 10; ++r) {
+      const S shift = s[r] * v0, b_hi = hi[r] + shift, b_lo = lo[r] + shift;
+      gap = std::fmin(gap, std::fmin(b_hi, -b_lo));
+    }
+    const S below = mpc3::screening_gap(gap0, move);
+    violations += below > 0 && below > gap ? 1 : 0;  // 0 says nothing (the block is never held)
+    positive += below > 0 ? 1 : 0;
+  }
+  std::printf("screening_gap (%s): %d of 20000 positive, %d of them above the formed gap\n",
+              sizeof(S) == 4 ? "float" : "double", positive, violations);
+  CHECK(violations == 0);
+  CHECK(positive > 1000);  // it is not vacuous
+}
+
 int main() {
   random_qps();
   infeasible_is_never_optimal();
@@ -399,5 +476,8 @@ int main() {
   fuzz_row_broken_by_the_back_transformation();
   fuzz_false_infeasible_with_a_far_feasible_point();
   compensated_dot_survives_cancellation();
+  screened_block_keeps_a_row_just_violated();
+  screening_gap_is_a_lower_bound<double>();
+  screening_gap_is_a_lower_bound<float>();
   return check::summary("test_active_set");
 }

@@ -3,6 +3,7 @@
 // default constraint points, no heap allocation in step(), invalid input changes nothing, warm
 // start gives the cold-start answer, float agrees with double, infeasible is reported.
 #include <mpc3/controller.hpp>
+#include <mpc3/dense_qp.hpp>
 
 #include <Eigen/Cholesky>
 #include <limits>
@@ -398,6 +399,64 @@ void target_jump_starts_from_the_last_one() {
   CHECK(worst_difference <= 1e-10);
 }
 
+// Screening (ActiveSetSolver::block_holds): an axis whose plan provably keeps inside its limits
+// is neither multiplied nor scanned. From states deep inside the limits (every axis held) to far
+// outside them (none), cold and warm along short closed loops, with soft and with hard limits,
+// every plan is the one DenseQp finds for assemble()'s QP (DenseQp has no blocks: it screens
+// nothing).
+template <int N, int Q>
+void screened_plans_are_the_dense_qps() {
+  static mpc3::Controller<N, Q> c;
+  constexpr int nv = mpc3::Controller<N, Q>::kVariables, nr = mpc3::Controller<N, Q>::kRows;
+  static mpc3::DenseQp<nv, 2 * nr> dense;
+  static double H[nv * nv], f[nv], A[nr * nv], lo[nr], hi[nr], sol[nv];
+  static double A2[2 * nr * nv], lo2[2 * nr], hi2[2 * nr];
+  const double kInf = std::numeric_limits<double>::infinity();
+  check::Random rng(31 * N + Q);
+  double worst = 0;
+  int steps = 0;
+  for (int hard = 0; hard < 2; ++hard) {
+    mpc3::Options<Q> o = docking_options<Q>();
+    o.control_period = 0.5;
+    if (hard) o.u_softness.setZero(), o.u_max.setConstant(0.05), o.u_min.setConstant(-0.05);
+    CHECK(c.configure(o) == mpc3::Status::kOptimal);
+    Eigen::Matrix<double, Q, 1> x, v, xt = Eigen::Matrix<double, Q, 1>::Zero();
+    for (int t = 0; t < 240; ++t) {
+      if (t % 8 == 0) {  // a new state, 1e-4 to 10 times the limits' scale
+        const double m = std::pow(10.0, -4 + 5 * rng.uniform());
+        for (int a = 0; a < Q; ++a) x(a) = m * rng.normal(), v(a) = 0.02 * m * rng.normal();
+      }
+      const auto r = c.step(x, v, xt);
+      CHECK(r.status == mpc3::Status::kOptimal);
+      // assemble's row i is two one-sided rows, the slack's column read +-s: C a - s s <= hi,
+      // C a + s s >= lo
+      c.assemble(x, v, xt, xt, H, f, A, lo, hi, nullptr);
+      for (int i = 0; i < nr; ++i)
+        for (int side = 0; side < 2; ++side) {
+          for (int j = 0; j < nv; ++j) A2[(2 * i + side) * nv + j] = A[i * nv + j];
+          if (side) A2[(2 * i + side) * nv + nv - 1] *= -1;
+          lo2[2 * i + side] = side ? lo[i] : -kInf;
+          hi2[2 * i + side] = side ? kInf : hi[i];
+        }
+      CHECK(dense.setup(nv, 2 * nr, H, A2) == mpc3::Status::kOptimal);
+      CHECK(dense.solve(f, lo2, hi2, sol) == mpc3::Status::kOptimal);
+      double err = 0, scale = 0;
+      for (int a = 0; a < Q; ++a)
+        for (int j = 0; j <= N; ++j) {
+          err = std::fmax(err, std::fabs(sol[a * (N + 1) + j] - c.plan().alpha(j, a)));
+          scale = std::fmax(scale, std::fabs(sol[a * (N + 1) + j]));
+        }
+      worst = std::fmax(worst, err / scale);
+      ++steps;
+      x += 0.5 * v + 0.125 * r.control;  // the zero-order hold over Ts = 0.5 s
+      v += 0.5 * r.control;
+    }
+  }
+  std::printf("screened plans against DenseQp <%d,%d>: worst relative difference %.2e over %d steps\n", N, Q,
+              worst, steps);
+  CHECK(worst <= 1e-7);
+}
+
 int main() {
   // Sizes this file instantiates anyway (each new size costs about 25 s of make test's CPU
   // over its three builds); the C API's grid, which pytest steps, has the others.
@@ -414,5 +473,7 @@ int main() {
   target_jump_starts_from_the_last_one<3, 3>();
   target_jump_starts_from_the_last_one<8, 6>();
   identical_axes_step_as_per_axis();
+  screened_plans_are_the_dense_qps<3, 3>();
+  screened_plans_are_the_dense_qps<8, 6>();
   return check::summary("test_controller");
 }
