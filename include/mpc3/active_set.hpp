@@ -645,8 +645,10 @@ class ActiveSetSolver {
         const S e = pass == 0 && products_current ? (s < 0 ? -products_[i] : products_[i]) + rows.shared(i, w_)
                                                   : rows.dot(i, s, w_);
         const S r = std::fabs(e - bound_of(s, lo[i], hi[i]));
-        const S own = tolerance(rows, i, lo, hi);
-        if (!(r <= own)) {
+        // within the first of tolerance()'s terms (all >= 0), the row's size: within its own
+        const bool within_size = scale_ && r <= SolverTolerances<S>::feasibility * scale_[i] * scale_factor_;
+        const S own = within_size ? S(0) : tolerance(rows, i, lo, hi);
+        if (!within_size && !(r <= own)) {
           at_bounds = at_bounds && r <= own + rounding(rows) * rows.magnitude(i, w_);
           exact = false;
           progress = progress || pass <= 1 || r < last[k] / 2;
