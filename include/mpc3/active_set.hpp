@@ -42,6 +42,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "status.hpp"
 
@@ -426,7 +427,7 @@ class ActiveSetSolver {
     if (m > 0)
       for (int k = 0; k < m; ++k) L(m, k) = work_[k] / d_[k];
     d_[m] = pivot;
-    row_[m] = row;
+    row_[m] = static_cast<RowIndex>(row);
     side_[m] = static_cast<std::int8_t>(side);
     lambda_[m] = 0;
     vdot_[m] = shift_of(rows, row, side);
@@ -712,7 +713,11 @@ class ActiveSetSolver {
   int max_iterations_ = 1000;
   int iterations_ = 0;
   int num_active_ = 0;
-  int row_[kMaxActive];
+  // a member's row, in the smallest type that holds every row index (1 B instead of 4 a member
+  // at Controller<3,3>)
+  using RowIndex = std::conditional_t<(kMaxRows <= 256), std::uint8_t,
+                                      std::conditional_t<(kMaxRows <= 32768), std::int16_t, int>>;
+  RowIndex row_[kMaxActive];
   std::int8_t side_[kMaxActive];  // +1 upper, -1 lower, 0 equality (free multiplier)
   S lambda_[kMaxActive];
   S lambda_star_[kMaxActive];
