@@ -2,6 +2,7 @@
 """Where an M7 image's instructions go: guest instructions per mpc3 function, exact.
 
     python3 bench/m7/profile.py build/m7/tests/m7/m7_guard_ctl_3_3.elf [--top 25]
+    python3 bench/m7/profile.py ELF --lines BlockQp   # per source line of the functions named so
 
 Runs the image once in QEMU (mps2-an500, -icount shift=0) with the translation and execution
 logs on (-d in_asm,exec,nochain: every translated block's instructions, and every execution of
@@ -45,22 +46,25 @@ def executed_instructions(log_path):
 
 
 def functions(elf, addresses):
-    """Guest address -> the innermost mpc3:: function of its inline chain (else the innermost)."""
+    """Guest address -> (the innermost mpc3:: function of its inline chain, else the innermost;
+    the source line of that chain's innermost frame, file:line)."""
     out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-f", "-C", "-i", "-e", elf]
                          + [hex(a) for a in addresses], capture_output=True, text=True,
                          check=True).stdout.splitlines()
-    names, address, frames = {}, None, []
+    names, address, frames, lines = {}, None, [], []
 
     def close():
         if address is not None:
             name = next((f for f in frames if f.startswith("mpc3::")), frames[0] if frames else "??")
-            names[address] = name.split("(")[0]
+            names[address] = (name.split("(")[0], lines[0] if lines else "??")
 
     for line in out:
         if line.startswith("0x"):
             close()
-            address, frames = int(line, 16), []
-        elif line and not line.startswith("/") and not line.startswith("??:"):
+            address, frames, lines = int(line, 16), [], []
+        elif line.startswith("/") or line.startswith("??:"):
+            lines.append(os.path.basename(line.split(" ")[0]))  # file:line of the frame above
+        elif line:
             frames.append(line)  # function lines alternate with file:line lines
     close()
     return names
@@ -70,6 +74,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("elf")
     ap.add_argument("--top", type=int, default=25)
+    ap.add_argument("--lines", metavar="NAME",
+                    help="instructions per source line instead, of the functions whose name contains NAME")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         log = os.path.join(tmp, "trace.log")
@@ -77,9 +83,19 @@ def main():
                        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         count = executed_instructions(log)
     names = functions(args.elf, sorted(count))
+    if args.lines:
+        per_line = collections.Counter()
+        for a, c in count.items():
+            name, line = names.get(a, ("??", "??"))
+            if args.lines in name:
+                per_line[line] += c
+        print(f"{sum(per_line.values()):,} guest instructions in functions named *{args.lines}*")
+        for line, c in per_line.most_common(args.top):
+            print(f"{c:13,}  {line}")
+        return
     per = collections.Counter()
     for a, c in count.items():
-        per[names.get(a, "??")] += c
+        per[names.get(a, ("??", ""))[0]] += c
     total = sum(per.values())
     ours = sum(c for n, c in per.items() if n.startswith("mpc3::"))
     print(f"{total:,} guest instructions, {ours:,} in mpc3 functions")
