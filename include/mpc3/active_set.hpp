@@ -17,6 +17,7 @@
 //     magnitude(i, u) >= sum_j |e_ij u_j| (either side; the rounding scale of row i),
 //     product_accurate(i, u) = c_i . u compensated (CompensatedDot: a certificate's close call),
 //     inv_norm(i) = 1 / |e(i, +-1)|,   sides_differ(i): d_i != 0,
+//     may_have_equalities(): false if no row can have lo = hi with equal sides (skips the count),
 //     kBlocks (0: none) with kRowsPerBlock, block_norm2(b, u), block_gap(b), products(u, out,
 //     skip): rows [b kRowsPerBlock, (b + 1) kRowsPerBlock) of norm 1 acting on a block of the
 //     variables and the shared slack only, |u|^2 there, a lower bound on min(hi_i, -lo_i) over
@@ -153,7 +154,8 @@ class ActiveSetSolver {
     if (v)
       for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
     int equalities = 0;
-    for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
+    if (rows.may_have_equalities())
+      for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
     if (!working_set_valid(lo, hi, equalities)) reset();
     for (int k = 0; k < num_active_; ++k) vdot_[k] = shift_of(rows, row_[k], side_[k]);
     y_valid_ = 0;  // new bounds and v

@@ -84,6 +84,10 @@ class BlockRows {
   int vars() const { return kMaxVars; }
 
   bool sides_differ(int i) const { return soft(i) != 0; }
+  // An equality (lo = hi, sides equal) needs a hard row, and only block rows are two-sided
+  // (coupled rows have hi = inf, the slack row is soft): none without a hard block row. (The
+  // solver's count of them, 31 rows at <3,3>, was an eighth of a step near the target.)
+  bool may_have_equalities() const { return hard_block_rows_; }
   S inv_norm(int) const { return 1; }  // rows are stored normalised (BlockQp)
   S shared(int i, const S* u) const { return -soft(i) * u[kSlack]; }
   // Blocks (ActiveSetSolver's screening): rows [b RB, (b + 1) RB) act on variables
@@ -199,12 +203,15 @@ class BlockRows {
   S soft(int i) const { return soft_[i]; }
 
   Block g_[kStoredAxes];
-  S soft_[kMaxRows];  // every row's softness / sqrt(rho), normalised: block, slack (1), coupled
+  S soft_[kMaxRows] = {};  // every row's softness / sqrt(rho), normalised: block, slack (1), coupled
   static constexpr int kStore = K > 0 ? K : 1;  // no zero-length arrays
   Coupled coupled_[kStore];
   S gap_[Q] = {};  // block_gap
-  int num_coupled_ = 0;
-  int first_coupled_ = kBlockRows;  // kBlockRows + 1 with the slack row
+  // (16-bit counts: beside the flag they fill what two ints took)
+  static_assert(kMaxRows < 32768, "row counts in 16 bits");
+  std::int16_t num_coupled_ = 0;
+  std::int16_t first_coupled_ = kBlockRows;  // kBlockRows + 1 with the slack row
+  bool hard_block_rows_ = true;              // some block row has softness 0 (BlockQp::set_axis)
 };
 
 template <int NB, int RB, int Q, typename S, int K = 0, bool Identical = false>
@@ -253,6 +260,8 @@ class BlockQp {
     hard_[a] = (soft.array() == 0).any();
     any_hard_ = false;
     for (int b = 0; b < Q; ++b) any_hard_ = any_hard_ || hard_[b];
+    rows_.hard_block_rows_ = false;  // in S: a softness that underflows is hard
+    for (int i = 0; i < kBlockRows; ++i) rows_.hard_block_rows_ = rows_.hard_block_rows_ || rows_.soft_[i] == 0;
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> rinv_t = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>::Identity();
     for (int k = 0; k < NB; ++k) {  // columns of L^-T
       Eigen::Matrix<double, NB, 1> e = rinv_t.col(k);
@@ -306,7 +315,7 @@ class BlockQp {
   // mu = 0 removes both. Changes the rows: forgets the warm start.
   void set_slack_penalty(double mu) {
     rows_.num_coupled_ = 0;
-    rows_.first_coupled_ = kBlockRows + (mu > 0 ? 1 : 0);
+    rows_.first_coupled_ = static_cast<std::int16_t>(kBlockRows + (mu > 0 ? 1 : 0));
     slack_linear_ = S(mu) / sqrt_rho_;  // in w_s = sqrt(rho) s
     rows_.soft_[Rows::kSlackRow] = 1;
     b_lo_[Rows::kSlackRow] = 0;

@@ -51,6 +51,7 @@ class DenseRows {
   // 1 / the row's norm before normalize() (the bounds' factor; 1 for a zero row).
   S row_scale(int i) const { return row_scale_[i]; }
   S inv_norm(int) const { return 1; }
+  bool may_have_equalities() const { return true; }
   S shared(int, const S*) const { return 0; }
   void products(const S* u, S* out) const {
     for (int i = 0; i < rows_; ++i) out[i] = dot(i, 1, u);

@@ -403,7 +403,8 @@ void target_jump_starts_from_the_last_one() {
 // is neither multiplied nor scanned. From states deep inside the limits (every axis held) to far
 // outside them (none), cold and warm along short closed loops, with soft and with hard limits,
 // every plan is the one DenseQp finds for assemble()'s QP (DenseQp has no blocks: it screens
-// nothing).
+// nothing). With the control fixed at 0 (u_min = u_max = 0, hard), rows with lo = hi, every plan
+// keeps them.
 template <int N, int Q>
 void screened_plans_are_the_dense_qps() {
   static mpc3::Controller<N, Q> c;
@@ -413,12 +414,13 @@ void screened_plans_are_the_dense_qps() {
   static double A2[2 * nr * nv], lo2[2 * nr], hi2[2 * nr];
   const double kInf = std::numeric_limits<double>::infinity();
   check::Random rng(31 * N + Q);
-  double worst = 0;
+  double worst = 0, fixed = 0;
   int steps = 0;
-  for (int hard = 0; hard < 2; ++hard) {
+  for (int hard = 0; hard < 3; ++hard) {  // soft limits, hard control limits, control fixed at 0
     mpc3::Options<Q> o = docking_options<Q>();
     o.control_period = 0.5;
     if (hard) o.u_softness.setZero(), o.u_max.setConstant(0.05), o.u_min.setConstant(-0.05);
+    if (hard == 2) o.u_max.setZero(), o.u_min.setZero();  // equality rows
     CHECK(c.configure(o) == mpc3::Status::kOptimal);
     Eigen::Matrix<double, Q, 1> x, v, xt = Eigen::Matrix<double, Q, 1>::Zero();
     for (int t = 0; t < 240; ++t) {
@@ -428,17 +430,25 @@ void screened_plans_are_the_dense_qps() {
       }
       const auto r = c.step(x, v, xt);
       CHECK(r.status == mpc3::Status::kOptimal);
-      // assemble's row i is two one-sided rows, the slack's column read +-s: C a - s s <= hi,
-      // C a + s s >= lo
+      // assemble's soft row i is two one-sided rows, the slack's column read +-s: C a - s s <= hi,
+      // C a + s s >= lo (a hard row stays one, beside a free copy)
       c.assemble(x, v, xt, xt, H, f, A, lo, hi, nullptr);
-      for (int i = 0; i < nr; ++i)
+      for (int i = 0; i < nr; ++i) {
+        const bool soft = A[i * nv + nv - 1] != 0;
         for (int side = 0; side < 2; ++side) {
           for (int j = 0; j < nv; ++j) A2[(2 * i + side) * nv + j] = A[i * nv + j];
           if (side) A2[(2 * i + side) * nv + nv - 1] *= -1;
-          lo2[2 * i + side] = side ? lo[i] : -kInf;
+          lo2[2 * i + side] = side ? (soft ? lo[i] : -kInf) : (soft ? -kInf : lo[i]);
           hi2[2 * i + side] = side ? kInf : hi[i];
         }
+      }
       CHECK(dense.setup(nv, 2 * nr, H, A2) == mpc3::Status::kOptimal);
+      if (hard == 2) {  // DenseQp stops at kNumericalFailure on these N + 2 dependent equalities
+        for (int k = 0; k <= 20; ++k) fixed = std::fmax(fixed, c.plan().control(0.5 * k).cwiseAbs().maxCoeff());
+        fixed = std::fmax(fixed, r.control.cwiseAbs().maxCoeff());
+        x += 0.5 * v, ++steps;
+        continue;
+      }
       CHECK(dense.solve(f, lo2, hi2, sol) == mpc3::Status::kOptimal);
       double err = 0, scale = 0;
       for (int a = 0; a < Q; ++a)
@@ -452,9 +462,10 @@ void screened_plans_are_the_dense_qps() {
       v += 0.5 * r.control;
     }
   }
-  std::printf("screened plans against DenseQp <%d,%d>: worst relative difference %.2e over %d steps\n", N, Q,
-              worst, steps);
+  std::printf("screened plans against DenseQp <%d,%d>: worst relative difference %.2e over %d steps; the "
+              "control fixed at 0: at most %.1e\n", N, Q, worst, steps, fixed);
   CHECK(worst <= 1e-7);
+  CHECK(fixed <= 1e-12);
 }
 
 int main() {
