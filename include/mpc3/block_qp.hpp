@@ -84,10 +84,10 @@ class BlockRows {
   int vars() const { return kMaxVars; }
 
   bool sides_differ(int i) const { return soft(i) != 0; }
-  // An equality (lo = hi, sides equal) needs a hard row, and only block rows are two-sided
-  // (coupled rows have hi = inf, the slack row is soft): none without a hard block row. (The
-  // solver's count of them, 31 rows at <3,3>, was an eighth of a step near the target.)
-  bool may_have_equalities() const { return hard_block_rows_; }
+  // An equality (lo = hi, sides equal) needs a hard row: none without a hard block row, the
+  // slack row being soft, unless coupled rows are in use (they are counted as before). (The
+  // solver's count, 31 rows at <3,3>, was an eighth of a step near the target.)
+  bool may_have_equalities() const { return hard_block_rows_ || num_coupled_ > 0; }
   S inv_norm(int) const { return 1; }  // rows are stored normalised (BlockQp)
   S shared(int i, const S* u) const { return -soft(i) * u[kSlack]; }
   // Blocks (ActiveSetSolver's screening): rows [b RB, (b + 1) RB) act on variables

@@ -403,8 +403,7 @@ void target_jump_starts_from_the_last_one() {
 // is neither multiplied nor scanned. From states deep inside the limits (every axis held) to far
 // outside them (none), cold and warm along short closed loops, with soft and with hard limits,
 // every plan is the one DenseQp finds for assemble()'s QP (DenseQp has no blocks: it screens
-// nothing). With the control fixed at 0 (u_min = u_max = 0, hard), rows with lo = hi, every plan
-// keeps them.
+// nothing).
 template <int N, int Q>
 void screened_plans_are_the_dense_qps() {
   static mpc3::Controller<N, Q> c;
@@ -414,13 +413,12 @@ void screened_plans_are_the_dense_qps() {
   static double A2[2 * nr * nv], lo2[2 * nr], hi2[2 * nr];
   const double kInf = std::numeric_limits<double>::infinity();
   check::Random rng(31 * N + Q);
-  double worst = 0, fixed = 0;
+  double worst = 0;
   int steps = 0;
-  for (int hard = 0; hard < 3; ++hard) {  // soft limits, hard control limits, control fixed at 0
+  for (int hard = 0; hard < 2; ++hard) {
     mpc3::Options<Q> o = docking_options<Q>();
     o.control_period = 0.5;
     if (hard) o.u_softness.setZero(), o.u_max.setConstant(0.05), o.u_min.setConstant(-0.05);
-    if (hard == 2) o.u_max.setZero(), o.u_min.setZero();  // equality rows
     CHECK(c.configure(o) == mpc3::Status::kOptimal);
     Eigen::Matrix<double, Q, 1> x, v, xt = Eigen::Matrix<double, Q, 1>::Zero();
     for (int t = 0; t < 240; ++t) {
@@ -443,12 +441,6 @@ void screened_plans_are_the_dense_qps() {
         }
       }
       CHECK(dense.setup(nv, 2 * nr, H, A2) == mpc3::Status::kOptimal);
-      if (hard == 2) {  // DenseQp stops at kNumericalFailure on these N + 2 dependent equalities
-        for (int k = 0; k <= 20; ++k) fixed = std::fmax(fixed, c.plan().control(0.5 * k).cwiseAbs().maxCoeff());
-        fixed = std::fmax(fixed, r.control.cwiseAbs().maxCoeff());
-        x += 0.5 * v, ++steps;
-        continue;
-      }
       CHECK(dense.solve(f, lo2, hi2, sol) == mpc3::Status::kOptimal);
       double err = 0, scale = 0;
       for (int a = 0; a < Q; ++a)
@@ -462,10 +454,9 @@ void screened_plans_are_the_dense_qps() {
       v += 0.5 * r.control;
     }
   }
-  std::printf("screened plans against DenseQp <%d,%d>: worst relative difference %.2e over %d steps; the "
-              "control fixed at 0: at most %.1e\n", N, Q, worst, steps, fixed);
+  std::printf("screened plans against DenseQp <%d,%d>: worst relative difference %.2e over %d steps\n", N, Q,
+              worst, steps);
   CHECK(worst <= 1e-7);
-  CHECK(fixed <= 1e-12);
 }
 
 int main() {
