@@ -1,6 +1,7 @@
 // The dense active-set solver against the KKT conditions, which certify the optimum of a strictly
 // convex QP independently of how it was found; infeasibility, warm start, the iteration cap,
-// the cold reset after a failure, and invalid data.
+// the cold reset after a failure, and invalid data. Then the solver's screening of BlockRows'
+// blocks and the gap it relies on.
 #include <mpc3/block_qp.hpp>
 #include <mpc3/dense_qp.hpp>
 
@@ -382,8 +383,6 @@ void compensated_dot_survives_cancellation() {
   CHECK(plain_wrong > 100);  // the data do cancel beyond what a plain sum resolves
 }
 
-}  // namespace
-
 // The screening of blocks (ActiveSetSolver::block_holds) on BlockRows built here: one block's
 // unconstrained minimiser just outside one of its rows, by (1 + eps) of a bound that every row
 // of the block shares. Its norm is then above the gap, so the block must be scanned, and the
@@ -459,6 +458,8 @@ void screening_gap_is_a_lower_bound() {
   CHECK(violations == 0);
   CHECK(positive > 1000);  // it is not vacuous
 }
+
+}  // namespace
 
 int main() {
   random_qps();
