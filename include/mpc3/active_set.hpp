@@ -234,6 +234,25 @@ class ActiveSetSolver {
     }
   }
 
+  // The step that needs no solve: with W empty and only block rows in use, w = -v (the
+  // unconstrained minimiser) is the solution if every block provably holds there (block_holds),
+  // which needs the blocks' gaps but not the bounds. A held block's gap is > 0, so none of its rows
+  // is an equality either. True: w() is that solution, as solve() would have certified it (the
+  // same w to the bit, no iteration). False: only w() is overwritten; call solve(). A caller that
+  // forms the bounds per solve can leave them unformed when this answers: near the target, where
+  // most steps of a docking loop are, forming them and the solve's passes were half a step.
+  bool solve_unconstrained(const Rows& rows, const S* v) {
+    iterations_ = 0;
+    if constexpr (Rows::kBlocks > 0) {
+      if (num_active_ != 0 || !v || rows.rows() != Rows::kBlocks * Rows::kRowsPerBlock) return false;
+      for (int j = 0; j < rows.vars(); ++j) w_[j] = S(0) - v[j];  // solve()'s u - v with u = 0
+      for (int b = 0; b < Rows::kBlocks; ++b)
+        if (!block_holds(rows, b)) return false;
+      return true;
+    }
+    return false;
+  }
+
   // The solution w = R x after kOptimal (certified against the bounds).
   const S* w() const { return w_; }
 

@@ -390,34 +390,38 @@ class BlockQp {
     solver_.clear_iterations();
     const int e = power_of_two_exponent(z.cwiseAbs().maxCoeff());
     const S down = power_of_two<S>(-e);
-    for (int a = 0; a < Q; ++a) {
-      const Eigen::Matrix<S, 3, 1> za = e == 0 ? z.col(a).eval() : (z.col(a) * down).eval();
+    for (int a = 0; a < Q; ++a) {  // v, and the screening's gap (0, never held, for scaled data)
       const int sa = Rows::stored(a);
-      Eigen::Map<Coeffs>(v_ + a * NB) = vz_[sa].lazyProduct(za);
-      const Eigen::Matrix<S, RB, 1> shift = shift_[sa] * za(1);
-      if (e == 0) {
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] + shift;
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] + shift;
-        rows_.gap_[a] = screening_gap(gap0_[sa], max_shift_[sa] * std::fabs(za(1)));
-      } else {  // the screening's gap is left out for scaled data (0: never held)
-        rows_.gap_[a] = 0;
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] * down + shift;
-        Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] * down + shift;
-      }
+      Eigen::Map<Coeffs>(v_ + a * NB) = vz_[sa].lazyProduct(z.col(a) * down);
+      rows_.gap_[a] = e == 0 ? screening_gap(gap0_[sa], max_shift_[sa] * std::fabs(z(1, a))) : S(0);
     }
     v_[Rows::kSlack] = slack_linear_ * down;  // the slack row's bounds (0, inf) need no scaling
-    if constexpr (K > 0)
-      for (int j = 0; j < rows_.num_coupled_; ++j) {
-        b_lo_[rows_.first_coupled_ + j] = coupled_lo_[j] * down;
-        b_hi_[rows_.first_coupled_ + j] = std::numeric_limits<S>::infinity();
+    // Where the unconstrained minimiser provably holds every row, the bounds are not needed.
+    if (!solver_.solve_unconstrained(rows_, v_)) {
+      for (int a = 0; a < Q; ++a) {
+        const int sa = Rows::stored(a);
+        const Eigen::Matrix<S, RB, 1> shift = shift_[sa] * (z(1, a) * down);
+        if (e == 0) {
+          Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] + shift;
+          Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] + shift;
+        } else {
+          Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_lo_ + a * RB) = lo_[sa] * down + shift;
+          Eigen::Map<Eigen::Matrix<S, RB, 1>>(b_hi_ + a * RB) = hi_[sa] * down + shift;
+        }
       }
-    if (e != 0 && bounds_underflow()) {  // scaled bounds that vanish are another problem
-      solver_.reset();
-      return Status::kNumericalFailure;
+      if constexpr (K > 0)
+        for (int j = 0; j < rows_.num_coupled_; ++j) {
+          b_lo_[rows_.first_coupled_ + j] = coupled_lo_[j] * down;
+          b_hi_[rows_.first_coupled_ + j] = std::numeric_limits<S>::infinity();
+        }
+      if (e != 0 && bounds_underflow()) {  // scaled bounds that vanish are another problem
+        solver_.reset();
+        return Status::kNumericalFailure;
+      }
+      // each row's size for its tolerance: the limit (scaled with z), a coupled row's bound
+      const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_, limit_, down);
+      if (s != Status::kOptimal) return s;
     }
-    // each row's size for its tolerance: the limit (scaled with z), a coupled row's bound
-    const Status s = solver_.solve(rows_, v_, b_lo_, b_hi_, limit_, down);
-    if (s != Status::kOptimal) return s;
     const S* w = solver_.w();
     const S up = power_of_two<S>(e);
     for (int a = 0; a < Q; ++a) {  // alpha = L^-T w
@@ -434,7 +438,7 @@ class BlockQp {
       solver_.reset();
       return Status::kNumericalFailure;
     }
-    return s;
+    return Status::kOptimal;
   }
 
   // Every hard row in the original variables: C alpha_a within lo + shift v0 to 10 feasibility

@@ -459,6 +459,74 @@ void screening_gap_is_a_lower_bound() {
   CHECK(positive > 1000);  // it is not vacuous
 }
 
+// solve_unconstrained answers only what solve() would: w = -v, bit for bit, with W empty. An
+// unconstrained minimiser placed along one row at 1 +- 1e-12 .. 1e-1 of the block's gap (just
+// inside, just outside) or anywhere out to 1.5 times it; soft and hard rows; cold and warm.
+void unconstrained_step_is_the_solve() {
+  using Rows = mpc3::BlockRows<4, 10, 3, double>;
+  static Rows rows;
+  static mpc3::ActiveSetSolver<Rows> fast, full;
+  check::Random rng(9);
+  double lo[Rows::kMaxRows], hi[Rows::kMaxRows], v[Rows::kMaxVars];
+  int answered = 0, wrong = 0, outside = 0, broken = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const double scale = std::pow(10.0, rng.uniform(-6, 6));
+    for (int a = 0; a < 3; ++a) {
+      double gap = 1e300;
+      for (int r = 0; r < 10; ++r) {
+        Eigen::Vector4d g;
+        for (int j = 0; j < 4; ++j) g(j) = rng.normal();
+        const double soft = rng.uniform() < 0.5 ? 0.0 : rng.uniform();  // norm 1 with the slack's
+        rows.g_[a].row(r) = std::sqrt(1 - soft * soft) * g.normalized().transpose();
+        rows.soft_[a * 10 + r] = soft;
+        lo[a * 10 + r] = -scale * (1 + rng.uniform()), hi[a * 10 + r] = scale * (1 + rng.uniform());
+        gap = std::fmin(gap, std::fmin(hi[a * 10 + r], -lo[a * 10 + r]));
+      }
+      rows.gap_[a] = gap;
+    }
+    // each axis's minimiser along one of its rows, at f times the gap
+    for (int a = 0; a < 3; ++a) {
+      const double f = rng.uniform() < 0.5 ? 1 + (rng.uniform() < 0.5 ? -1 : 1) * std::pow(10.0, rng.uniform(-12, -1))
+                                           : 1.5 * rng.uniform();
+      const int r = int(rng.uniform() * 10);
+      const double g2 = rows.g_[a].row(r).squaredNorm();
+      for (int j = 0; j < 4; ++j) v[a * 4 + j] = -f * rows.gap_[a] * rows.g_[a](r, j) / std::sqrt(g2);
+      outside += f > 1 ? 1 : 0;
+    }
+    v[12] = rng.uniform() < 0.5 ? 0 : 0.3 * scale * rng.normal();  // the slack's
+    if (t % 2) fast.reset(), full.reset();  // cold, or warm from the last problem's set
+    const bool was_empty = fast.num_active() == 0;
+    const bool answer = fast.solve_unconstrained(rows, v);
+    CHECK(answer || fast.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
+    CHECK(full.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
+    if (!answer) continue;
+    ++answered;
+    CHECK(was_empty);
+    bool same = full.num_active() == 0 && fast.iterations() == 0;
+    for (int j = 0; j < 13; ++j) same = same && std::memcmp(&fast.w()[j], &full.w()[j], sizeof(double)) == 0;
+    wrong += same ? 0 : 1;
+    // and, apart from the solver's own checks, every row holds there (W empty: that is the KKT
+    // conditions)
+    for (int i = 0; i < Rows::kBlockRows; ++i) {
+      const double up = rows.dot(i, 1, fast.w()) - hi[i], dn = rows.dot(i, -1, fast.w()) + lo[i];
+      broken += up > 1e-10 * hi[i] || dn > -1e-10 * lo[i] ? 1 : 0;
+    }
+  }
+  std::printf("solve_unconstrained: %d of 4000 answered (%d axes placed outside their gap), %d unlike solve(), "
+              "%d rows broken\n", answered, outside, wrong, broken);
+  CHECK(wrong == 0);
+  CHECK(broken == 0);
+  CHECK(answered > 400);  // not vacuous
+  // Another row in use (the slack row) or a working set: never answered.
+  rows.first_coupled_ = Rows::kBlockRows + 1;
+  rows.soft_[Rows::kSlackRow] = 1;
+  for (double& x : v) x = 0;
+  fast.reset();
+  CHECK(!fast.solve_unconstrained(rows, v));
+  rows.first_coupled_ = Rows::kBlockRows;
+  CHECK(fast.solve_unconstrained(rows, v));
+}
+
 }  // namespace
 
 int main() {
@@ -480,5 +548,6 @@ int main() {
   screened_block_keeps_a_row_just_violated();
   screening_gap_is_a_lower_bound<double>();
   screening_gap_is_a_lower_bound<float>();
+  unconstrained_step_is_the_solve();
   return check::summary("test_active_set");
 }
