@@ -257,11 +257,10 @@ class BlockQp {
     }
     rows_.g_[sa] = g.template cast<S>();
     for (int r = 0; r < RB; ++r) rows_.soft_[a * RB + r] = S(soft(r));
-    hard_[a] = (soft.array() == 0).any();
-    any_hard_ = false;
-    for (int b = 0; b < Q; ++b) any_hard_ = any_hard_ || hard_[b];
-    rows_.hard_block_rows_ = false;  // in S: a softness that underflows is hard
-    for (int i = 0; i < kBlockRows; ++i) rows_.hard_block_rows_ = rows_.hard_block_rows_ || rows_.soft_[i] == 0;
+    hard_[a] = false;  // in S: a softness that underflows is a hard row to the solver
+    for (int r = 0; r < RB; ++r) hard_[a] = hard_[a] || rows_.soft_[a * RB + r] == 0;
+    rows_.hard_block_rows_ = false;
+    for (int b = 0; b < Q; ++b) rows_.hard_block_rows_ = rows_.hard_block_rows_ || hard_[b];
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> rinv_t = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>::Identity();
     for (int k = 0; k < NB; ++k) {  // columns of L^-T
       Eigen::Matrix<double, NB, 1> e = rinv_t.col(k);
@@ -434,7 +433,7 @@ class BlockQp {
       }
     }
     slack = w[Rows::kSlack] * up / sqrt_rho_;
-    if (!alpha.allFinite() || !std::isfinite(slack) || (any_hard_ && !hard_rows_hold(alpha, z, e))) {
+    if (!alpha.allFinite() || !std::isfinite(slack) || (rows_.hard_block_rows_ && !hard_rows_hold(alpha, z, e))) {
       solver_.reset();
       return Status::kNumericalFailure;
     }
@@ -487,8 +486,7 @@ class BlockQp {
 
   Rows rows_;
   Eigen::Matrix<S, RB, NB, kRowMajor<NB>> c_;  // the rows on alpha, as transcribed (every axis)
-  bool hard_[Q] = {};                           // axis a has a row with softness 0
-  bool any_hard_ = false;
+  bool hard_[Q] = {};  // axis a has a row with softness 0 (in S; any: rows_.hard_block_rows_)
   // per stored axis
   S rinv_t_[kStoredAxes][NB * (NB + 1) / 2];  // L^-T, upper triangular, packed by rows
   Eigen::Matrix<S, NB, 3> vz_[kStoredAxes];
