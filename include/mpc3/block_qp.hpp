@@ -369,8 +369,7 @@ class BlockQp {
     z.row(0) = (position - target_position).transpose();
     z.row(1) = velocity.transpose();
     z.row(2) = target_velocity.transpose();
-    if (!z.allFinite() || !position.allFinite() || !target_position.allFinite())
-      return Status::kInvalidData;
+    if (!all_finite(z)) return Status::kInvalidData;  // (x0 - xt finite: x0 and xt are too)
     clear_coupled();
     if (seed_count > 0)
       solver_.seed(rows_, seed_row, seed_side, seed_count);
@@ -387,12 +386,17 @@ class BlockQp {
   // the bounds), so that nothing overflows; a solution that does not fit is kNumericalFailure.
   Status solve(const Eigen::Matrix<S, 3, Q>& z, Eigen::Matrix<S, NB, Q>& alpha, S& slack) {
     solver_.clear_iterations();
-    const int e = power_of_two_exponent(z.cwiseAbs().maxCoeff());
+    const int e = power_of_two_exponent(largest_magnitude(z));
     const S down = power_of_two<S>(-e);
     for (int a = 0; a < Q; ++a) {  // v, and the screening's gap (0, never held, for scaled data)
       const int sa = Rows::stored(a);
-      Eigen::Map<Coeffs>(v_ + a * NB) = vz_[sa].lazyProduct(z.col(a) * down);
-      rows_.gap_[a] = e == 0 ? screening_gap(gap0_[sa], max_shift_[sa] * std::fabs(z(1, a))) : S(0);
+      if (e == 0) {
+        Eigen::Map<Coeffs>(v_ + a * NB) = vz_[sa].lazyProduct(z.col(a));
+        rows_.gap_[a] = screening_gap(gap0_[sa], max_shift_[sa] * std::fabs(z(1, a)));
+      } else {
+        Eigen::Map<Coeffs>(v_ + a * NB) = vz_[sa].lazyProduct(z.col(a) * down);
+        rows_.gap_[a] = 0;
+      }
     }
     v_[Rows::kSlack] = slack_linear_ * down;  // the slack row's bounds (0, inf) need no scaling
     // Where the unconstrained minimiser provably holds every row, the bounds are not needed.
@@ -433,7 +437,7 @@ class BlockQp {
       }
     }
     slack = w[Rows::kSlack] * up / sqrt_rho_;
-    if (!alpha.allFinite() || !std::isfinite(slack) || (rows_.hard_block_rows_ && !hard_rows_hold(alpha, z, e))) {
+    if (!all_finite(alpha) || !std::isfinite(slack) || (rows_.hard_block_rows_ && !hard_rows_hold(alpha, z, e))) {
       solver_.reset();
       return Status::kNumericalFailure;
     }

@@ -26,6 +26,7 @@
 #include "keepout.hpp"
 #include "options.hpp"
 #include "plan.hpp"
+#include "scaling.hpp"
 #include "status.hpp"
 
 #include <type_traits>
@@ -317,7 +318,7 @@ class Controller {
               const Axes& velocity, const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
     if (r.status == Status::kOptimal) {
       for (int a = 0; a < Q; ++a) r.control(a) = applied_.dot(alpha.col(a));
-      if (r.control.allFinite()) {
+      if (all_finite(r.control)) {
         plan_.alpha = alpha;
         plan_.slack = slack;
         plan_.x0 = position;

@@ -176,6 +176,18 @@ void invalid_input_changes_nothing() {
   CHECK(counted.step(bad, v, t).status == mpc3::Status::kInvalidData);
   bad(1) = inf;
   CHECK(counted.step(x, bad, t).status == mpc3::Status::kInvalidData);
+  // every argument, either infinity and NaN; and a position error that overflows, or that is NaN
+  // from two infinities of one sign (BlockQp checks only the error, the velocities and the
+  // target velocity: these say that is enough)
+  for (double x_bad : {inf, -inf, std::nan("")})
+    for (int arg = 0; arg < 4; ++arg) {
+      Eigen::Vector3d in[4] = {x, v, t, v};
+      in[arg](arg % 3) = x_bad;
+      CHECK(counted.step(in[0], in[1], in[2], in[3]).status == mpc3::Status::kInvalidData);
+    }
+  const Eigen::Vector3d huge(0, 1e308, 0), infinite(0, inf, 0);
+  CHECK(counted.step(huge, v, -huge).status == mpc3::Status::kInvalidData);
+  CHECK(counted.step(infinite, v, infinite).status == mpc3::Status::kInvalidData);
   CHECK(counted.plan().alpha == alpha);
   mpc3::Options<3> b = o;
   b.horizon = -1;
