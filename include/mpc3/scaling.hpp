@@ -23,10 +23,9 @@ int power_of_two_exponent(S big) {
   return e;
 }
 
-// The largest |x_i| (NaN where an entry is NaN: fmax takes the other operand, so a NaN entry is
-// skipped, and callers check finiteness apart). fmax is one instruction on the M7 (vmaxnm), where
-// Eigen's cwiseAbs().maxCoeff() compares and branches: 76 against about 30 instructions for 9
-// entries.
+// The largest |x_i|. A NaN entry is skipped (fmax takes the other operand); callers check
+// finiteness apart. fmax is one instruction on the M7 (vmaxnm), where Eigen's
+// cwiseAbs().maxCoeff() compares and branches: 76 against about 30 instructions for 9 entries.
 template <typename D>
 typename D::Scalar largest_magnitude(const D& x) {
   typename D::Scalar big = 0;
