@@ -34,14 +34,14 @@ typename D::Scalar largest_magnitude(const D& x) {
   return big;
 }
 
-// True if every entry is finite: x - x is 0 for a finite x and NaN otherwise, and a NaN stays NaN
-// through the sum (Eigen's allFinite compares and branches per entry, 6 M7 instructions an entry
-// against about 2).
+// True if every entry is finite: 0 x is (+-)0 for a finite x and NaN otherwise, and a NaN stays
+// NaN through the sum (Eigen's allFinite compares and branches per entry, 6 M7 instructions an
+// entry against about 2).
 template <typename D>
 bool all_finite(const D& x) {
   typename D::Scalar sum = 0;
   for (int j = 0; j < x.cols(); ++j)
-    for (int i = 0; i < x.rows(); ++i) sum += x(i, j) - x(i, j);
+    for (int i = 0; i < x.rows(); ++i) sum += x(i, j) * 0;
   return sum == 0;
 }
 
