@@ -292,6 +292,13 @@ class ActiveSetSolver {
   }
   // Rounding of one row product relative to sum_j |e_ij u_j| (a dot product of vars() terms).
   S rounding(const Rows& rows) const { return S(2) * S(rows.vars() + 2) * eps(); }
+  // The absolute rounding of a row's product where its values are subnormal: each term is off by
+  // up to denorm_min / 2, and each refinement's correction is quantised the same way (a limit of
+  // 0 pinned by 12 rows settled 61 denorm_min out). Below BlockQp::hard_rows_hold's floor,
+  // 64 (vars + 2) denorm_min, with tolerance()'s 4 (vars + 2) beside it.
+  S subnormal_rounding(const Rows& rows) const {
+    return S(32) * S(rows.vars() + 2) * std::numeric_limits<S>::denorm_min();
+  }
   // Row i's own tolerance: feasibility relative to the row's size, plus the rounding of the
   // (shifted) bounds, plus the absolute rounding of subnormal arithmetic (a limit of exactly 0 --
   // u_min = u_max = 0 -- has no size: its row is polished until the value is subnormal, where
@@ -624,14 +631,23 @@ class ActiveSetSolver {
     return false;
   }
 
-  // One step of refinement of w on the active rows: E_W dw = b_W - E_W w (the minimum-norm
-  // correction), with lambda updated to keep w + v = -E_W' lambda. The residuals come from the
-  // bounds and w only, so they are as accurate as the data.
+  // One step of refinement of w on the active rows: E_W dw = r (the minimum-norm correction),
+  // r_k = b_k - e_k . w, with lambda updated to keep w + v = -E_W' lambda. The residuals come
+  // from the bounds and w only, so they are as accurate as the data. A row within its own
+  // tolerance whose residual is also within the rounding of its product is left (r_k = 0):
+  // correcting it corrects nothing, and its correction moved the other rows by the rounding of
+  // it, so that rows of limit 0 (whose tolerance is subnormal) never settled beside a row of
+  // ordinary size (u_min = u_max = 0 with a soft velocity limit in use: an axis pinned at 4e-28
+  // against 3e-322 by the correction of a velocity row's last ulp, kNumericalFailure on 83 of
+  // 2,400 steps). A row beyond its tolerance is corrected whatever its rounding (certify()).
   void polish(const Rows& rows, const S* lo, const S* hi) {
     const int m = num_active_;
     for (int k = 0; k < m; ++k) {
-      const int s = side_[k] == 0 ? 1 : side_[k];
-      lambda_star_[k] = bound_of(s, lo[row_[k]], hi[row_[k]]) - rows.dot(row_[k], s, w_);
+      const int i = row_[k], s = side_[k] == 0 ? 1 : side_[k];
+      const S r = bound_of(s, lo[i], hi[i]) - rows.dot(i, s, w_), a = std::fabs(r);
+      const bool settled = a <= tolerance(rows, i, lo, hi) &&
+                           a <= rounding(rows) * rows.magnitude(i, w_) + subnormal_rounding(rows);
+      lambda_star_[k] = settled ? S(0) : r;
     }
     forward(lambda_star_);
     backward(lambda_star_);
@@ -671,7 +687,8 @@ class ActiveSetSolver {
         const bool within_size = scale_ && r <= SolverTolerances<S>::feasibility * scale_[i] * scale_factor_;
         const S own = within_size ? S(0) : tolerance(rows, i, lo, hi);
         if (!within_size && !(r <= own)) {
-          at_bounds = at_bounds && r <= own + rounding(rows) * rows.magnitude(i, w_);
+          // within the rounding of its product, relative and (subnormal values) absolute
+          at_bounds = at_bounds && r <= own + rounding(rows) * rows.magnitude(i, w_) + subnormal_rounding(rows);
           exact = false;
           progress = progress || pass <= 1 || r < last[k] / 2;
         }

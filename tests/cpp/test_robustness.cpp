@@ -235,6 +235,47 @@ void zero_limit_at_every_magnitude() {
   CHECK(worst <= 1e-20);
 }
 
+// Every axis coasting (hard u_min = u_max = 0) while the soft velocity limit is broken: the
+// control rows pin alpha = 0 and the slack takes the velocity rows. Along a loop of random
+// states from 1e-4 to 10 times the limits' scale every step is optimal and the plan is the coast
+// (u = 0 to the rounding of subnormal arithmetic). The certificate's refinement had also
+// corrected the velocity row's rounding-level residual each pass, and that correction kept the
+// pinned axis's rows at 4e-28 against their tolerance of 3e-322: 83 of these 2,400 steps ended in
+// kNumericalFailure. With that mended alone, 16 still did: rows pinned at 61 denorm_min, beyond
+// tolerance()'s floor but within the rounding of subnormal products.
+void coasting_with_a_soft_limit_in_use() {
+  static mpc3::Controller<3, 3> c;
+  mpc3::Options<3> o;
+  o.horizon = 10;
+  o.control_period = 0.5;
+  o.u_min.setZero(), o.u_max.setZero();
+  o.v_min.setConstant(-0.02), o.v_max.setConstant(0.02), o.v_softness.setConstant(0.1);
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  check::Random rng(96);
+  Eigen::Vector3d x, v;
+  const Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  int optimal = 0, slack_used = 0;
+  double worst = 0;
+  for (int t = 0; t < 2400; ++t) {
+    if (t % 8 == 0) {
+      const double m = std::pow(10.0, -4 + 5 * rng.uniform());
+      for (int a = 0; a < 3; ++a) x(a) = m * rng.normal(), v(a) = 0.02 * m * rng.normal();
+    }
+    const auto r = c.step(x, v, target);
+    if (r.status == mpc3::Status::kOptimal) {
+      ++optimal;
+      worst = std::fmax(worst, r.control.cwiseAbs().maxCoeff());
+      slack_used += c.plan().slack > 0 ? 1 : 0;
+    }
+    x += 0.5 * v;  // the coast
+  }
+  std::printf("coasting: %d of 2400 steps optimal (%d with the slack in use), worst |u| %.2g\n", optimal,
+              slack_used, worst);
+  CHECK(optimal == 2400);
+  CHECK(slack_used > 500);  // the soft limit was in use, not only the control rows
+  CHECK(worst <= 1e-300);
+}
+
 // Options::fallback: on a solver failure the last plan continued (its mean control over the
 // current period, k Ts after the plan), clamped to the control limits, until the horizon is used
 // up; then zero. The age counts the failed steps; a success resets it.
@@ -477,6 +518,7 @@ int main() {
   large_errors_small_limits();
   magnitude_sweep();
   zero_limit_at_every_magnitude();
+  coasting_with_a_soft_limit_in_use();
   fallback_previous_plan();
   fallback_start_control();
   fuzz_large_speed_hard_velocity_limit();
