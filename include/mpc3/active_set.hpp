@@ -584,7 +584,10 @@ class ActiveSetSolver {
       const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
       if (!(up > 0) && !(dn > 0)) return;  // within its bounds (most rows): no tolerance needed
       const std::uint8_t in = in_set_[i];
-      if (in_working_set(rows, i, in)) return;
+      if (in != 0) {  // a member's row: a side in W is the certificate's to check, not the search's
+        if (in_working_set(rows, i, in)) return;
+        if (!(!(in & kUpper) && up > 0) && !(!(in & kLower) && dn > 0)) return;
+      }
       const S inv = rows.inv_norm(i);
       // once a row enters (side != 0) the certificate's verdict is not needed: only a row that
       // would beat the entering one needs its tolerance
