@@ -150,6 +150,9 @@ class ActiveSetSolver {
     v_ = v;
     scale_ = scale;
     scale_factor_ = scale_factor;
+    v_norm_ = 0;
+    if (v)
+      for (int j = 0; j < rows.vars(); ++j) v_norm_ += std::fabs(v[j]);
     int equalities = 0;
     if (rows.may_have_equalities())
       for (int i = 0; i < rows.rows(); ++i) equalities += is_equality(rows, i, lo[i], hi[i]) ? 1 : 0;
@@ -183,7 +186,7 @@ class ActiveSetSolver {
 
       int add_row = 0, add_side = 0;
       const bool searched = !skip_search;
-      if (searched) most_violated(rows, lo, hi, add_row, add_side);
+      if (searched) most_violated(rows, lo, hi, noise_, add_row, add_side);
       skip_search = false;
       if (add_side == 0) {
         // Apparently optimal: certify (refine w on W, then every row against its own bounds).
@@ -388,7 +391,7 @@ class ActiveSetSolver {
       const S own = scale_ ? std::fmax(bound, scale_[i] * scale_factor_) : bound;
       reach = std::fmax(reach, own * rows.inv_norm(i));
     }
-    reach += v_norm(rows);
+    reach += v_norm_;
     for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
     rows.axpy(row, s, 1, u_);
     for (int k = 0; k < num_active_; ++k) {
@@ -541,31 +544,23 @@ class ActiveSetSolver {
     backward(lambda_star_);
   }
 
-  // u = -E_W' lambda, w = u - v.
+  // u = -E_W' lambda, w = u - v, and the rounding noise of both, which bounds how well the search
+  // can see a row: with large multipliers (a nearly infeasible hard set) or a large v it exceeds
+  // the bounds themselves. It only stops the search; the certificate never uses it.
   void primal_from_multipliers(const Rows& rows) {
     const int n = rows.vars();
     for (int j = 0; j < n; ++j) u_[j] = 0;
-    for (int k = 0; k < num_active_; ++k) rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
-    for (int j = 0; j < n; ++j) w_[j] = v_ ? u_[j] - v_[j] : u_[j];
-  }
-
-  // The rounding noise of u and w (as primal_from_multipliers formed them from lambda), which
-  // bounds how well the search can see a row: with large multipliers (a nearly infeasible hard
-  // set) or a large v it exceeds the bounds themselves. It only stops the search; the certificate
-  // never uses it. The search forms it only for a row outside W that looks violated, which most
-  // warm steps have none of.
-  S noise(const Rows& rows) const {
-    const int n = rows.vars();
-    S sum = v_norm(rows), big = 0;
-    for (int k = 0; k < num_active_; ++k) sum += std::fabs(lambda_[k]) / rows.inv_norm(row_[k]);
-    for (int j = 0; j < n; ++j) big = std::fmax(big, std::fabs(w_[j]));
-    return 4 * eps() * sum + rounding(rows) * big * std::sqrt(S(n));
-  }
-  S v_norm(const Rows& rows) const {  // |v|_1
-    S sum = 0;
-    if (v_)
-      for (int j = 0; j < rows.vars(); ++j) sum += std::fabs(v_[j]);
-    return sum;
+    S sum = v_norm_;
+    for (int k = 0; k < num_active_; ++k) {
+      rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
+      sum += std::fabs(lambda_[k]) / rows.inv_norm(row_[k]);
+    }
+    S big = 0;
+    for (int j = 0; j < n; ++j) {
+      w_[j] = v_ ? u_[j] - v_[j] : u_[j];
+      big = std::fmax(big, std::fabs(w_[j]));
+    }
+    noise_ = 4 * eps() * sum + rounding(rows) * big * std::sqrt(S(n));
   }
 
   // The bound outside W violated most in distance (violation / row norm, as DAQP: raw values
@@ -580,8 +575,8 @@ class ActiveSetSolver {
   // (check_rows, with the rounding of each product) run.
   // With blocks (Rows::kBlocks > 0), a block that block_holds() proves within its bounds is
   // neither multiplied nor scanned: near the target, where most steps are, every block.
-  void most_violated(const Rows& rows, const S* lo, const S* hi, int& row, int& side) {
-    S worst = 0, cert_worst = 0, extra = -1;  // extra: noise(), once a row needs it
+  void most_violated(const Rows& rows, const S* lo, const S* hi, S extra, int& row, int& side) {
+    S worst = 0, cert_worst = 0;
     side = 0;
     cert_side_ = 0;
     const auto scan = [&](int i) {
@@ -598,7 +593,6 @@ class ActiveSetSolver {
       // would beat the entering one needs its tolerance
       if (side != 0 && !(up * inv > worst) && !(dn * inv > worst)) return;
       const S own = tolerance(rows, i, lo, hi);
-      if (extra < 0) extra = noise(rows);
       track_violation(in, i, up, dn, own + extra / inv, inv, worst, row, side);
       if (side != 0) return;  // a row enters: the certificate's verdict is not needed
       track_violation(in, i, up, dn, own, inv, cert_worst, cert_row_, cert_side_);
@@ -779,6 +773,8 @@ class ActiveSetSolver {
   const S* v_ = nullptr;      // during solve()
   const S* scale_ = nullptr;  // during solve()
   S scale_factor_ = 1;
+  S v_norm_ = 0;
+  S noise_ = 0;
   S products_[kMaxRows];
   int cert_row_ = 0, cert_side_ = 0;  // the certificate's verdict at the search's w
   std::uint8_t in_set_[kMaxRows];
