@@ -135,7 +135,7 @@ class Controller {
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     if (s.jump) keep_jump_start(r.status, position - target_position);
-    finish(alpha, slack, position, velocity, z, r);
+    finish(alpha, slack, position, velocity, target_position, target_velocity, r);
     return r;
   }
 
@@ -178,7 +178,7 @@ class Controller {
     }
     r.keepout_rows = qp_.num_coupled();
     if (s.jump) keep_jump_start(r.status, position - target_position);
-    finish(p.alpha, p.slack, position, velocity, z, r);
+    finish(p.alpha, p.slack, position, velocity, target_position, target_velocity, r);
     return r;
   }
 
@@ -221,7 +221,7 @@ class Controller {
     double c = 0;
     for (int a = 0; a < Q; ++a) {
       const auto& p = axes[a];
-      const Eigen::Vector3d za = z_.col(a).template cast<double>();
+      const Eigen::Vector3d za(double(plan_.x0(a) - target_(a)), double(plan_.v0(a)), double(target_velocity_(a)));
       const Eigen::Matrix<double, kCoeffs, 1> al = plan_.alpha.col(a).template cast<double>();
       c += 0.5 * al.dot(p.H * al) + al.dot(p.F * za) + za.dot(p.cost0 * za);
     }
@@ -280,7 +280,7 @@ class Controller {
       s.jump = true;
       return s;
     }
-    const Axes previous = plan_.x0 - z_.row(0).transpose();  // the last plan's target
+    const Axes& previous = target_;  // the last plan's target
     s.warm = !((target_position - previous).squaredNorm() > (position - previous).squaredNorm());
     s.jump = !s.warm;
     if (s.warm) return s;
@@ -315,7 +315,7 @@ class Controller {
   // The end of a step that got past the argument checks: an optimal plan with a finite control
   // becomes the plan; anything else is a failure with the fallback control.
   void finish(const Eigen::Matrix<Scalar, kCoeffs, Q>& alpha, Scalar slack, const Axes& position,
-              const Axes& velocity, const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
+              const Axes& velocity, const Axes& target_position, const Axes& target_velocity, Result& r) {
     if (r.status == Status::kOptimal) {
       for (int a = 0; a < Q; ++a) r.control(a) = applied_.dot(alpha.col(a));
       if (all_finite(r.control)) {
@@ -324,7 +324,8 @@ class Controller {
         plan_.x0 = position;
         plan_.v0 = velocity;
         plan_.valid = true;
-        z_ = z;
+        target_ = target_position;
+        target_velocity_ = target_velocity;
         plan_age_ = 0;
         r.source = ControlSource::kPlan;
         return;
@@ -447,7 +448,7 @@ class Controller {
     bool positive[Q];
   };
   JumpStart jump_start_;
-  Eigen::Matrix<Scalar, 3, Q> z_ = Eigen::Matrix<Scalar, 3, Q>::Zero();
+  Axes target_ = Axes::Zero(), target_velocity_ = Axes::Zero();  // the last plan's target
   KeepOutOptions<Scalar> keepout_;
   // What keep-out rows need between steps; nothing without them (K = 0: 160 B less at <3,3>).
   struct KeepOutState {
