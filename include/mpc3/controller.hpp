@@ -280,8 +280,10 @@ class Controller {
       s.jump = true;
       return s;
     }
-    const Axes& previous = target_;  // the last plan's target
-    s.warm = !((target_position - previous).squaredNorm() > (position - previous).squaredNorm());
+    // a jump: the target moved farther than the chaser is from the last plan's target (an
+    // unchanged target, most steps, is none: no distances needed)
+    s.warm = target_position == target_ ||
+             !((target_position - target_).squaredNorm() > (position - target_).squaredNorm());
     s.jump = !s.warm;
     if (s.warm) return s;
     const Axes e = position - target_position;
