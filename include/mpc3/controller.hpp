@@ -135,7 +135,7 @@ class Controller {
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     if (s.jump) keep_jump_start(r.status, position - target_position);
-    finish(alpha, slack, position, velocity, target_position, target_velocity, r);
+    finish(alpha, slack, position, velocity, target_position, z, r);
     return r;
   }
 
@@ -178,7 +178,7 @@ class Controller {
     }
     r.keepout_rows = qp_.num_coupled();
     if (s.jump) keep_jump_start(r.status, position - target_position);
-    finish(p.alpha, p.slack, position, velocity, target_position, target_velocity, r);
+    finish(p.alpha, p.slack, position, velocity, target_position, z, r);
     return r;
   }
 
@@ -317,7 +317,7 @@ class Controller {
   // The end of a step that got past the argument checks: an optimal plan with a finite control
   // becomes the plan; anything else is a failure with the fallback control.
   void finish(const Eigen::Matrix<Scalar, kCoeffs, Q>& alpha, Scalar slack, const Axes& position,
-              const Axes& velocity, const Axes& target_position, const Axes& target_velocity, Result& r) {
+              const Axes& velocity, const Axes& target_position, const Eigen::Matrix<Scalar, 3, Q>& z, Result& r) {
     if (r.status == Status::kOptimal) {
       for (int a = 0; a < Q; ++a) r.control(a) = applied_.dot(alpha.col(a));
       if (all_finite(r.control)) {
@@ -327,7 +327,7 @@ class Controller {
         plan_.v0 = velocity;
         plan_.valid = true;
         target_ = target_position;
-        target_velocity_ = target_velocity;
+        target_velocity_ = z.row(2).transpose();  // (z: x0 - xt, v0, vt)
         plan_age_ = 0;
         r.source = ControlSource::kPlan;
         return;
