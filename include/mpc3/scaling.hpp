@@ -2,7 +2,8 @@
 // its data (the linear term and the bounds): scaling both by 2^-e scales the solution and the
 // multipliers by 2^-e, exactly (a power of two changes no rounding, short of underflow). Data
 // beyond kLarge is brought to about 1 so that nothing derived from it (R^-T f, the multipliers,
-// the row products) overflows; data of ordinary size is left alone (e = 0).
+// the row products) overflows; data of ordinary size is left alone (e = 0). Beside it, the
+// step's two scans of its data: the largest magnitude (for e) and the finiteness test.
 #pragma once
 
 #include <cmath>
