@@ -392,17 +392,18 @@ class ActiveSetSolver {
       reach = std::fmax(reach, own * rows.inv_norm(i));
     }
     reach += v_norm_;
-    for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
-    rows.axpy(row, s, 1, u_);
+    S* r_vec = scratch();
+    for (int j = 0; j < rows.vars(); ++j) r_vec[j] = 0;
+    rows.axpy(row, s, 1, r_vec);
     for (int k = 0; k < num_active_; ++k) {
       const int sk = side_[k] == 0 ? 1 : side_[k];
       const S b = ray()[k] * bound_of(sk, lo[row_[k]], hi[row_[k]]);
       beta += b, size += std::fabs(b);
-      rows.axpy(row_[k], sk, ray()[k], u_);
+      rows.axpy(row_[k], sk, ray()[k], r_vec);
       length += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
     }
     S r = 0, r1 = 0;
-    for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(u_[j])), r1 += std::fabs(u_[j]);
+    for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(r_vec[j])), r1 += std::fabs(r_vec[j]);
     const S noise = 64 * eps() * S(rows.vars()) * length;
     const S proven = SolverTolerances<S>::feasibility * size + (r1 + noise) * kFarkasReach * reach;
     return r <= noise && (side == 0 ? std::fabs(beta) : -beta) > proven;
@@ -411,6 +412,13 @@ class ActiveSetSolver {
   // A failed append's ray is kept in lambda_star_'s storage: it is used before the next KKT
   // solve writes lambda*, never beside it (one per-member vector fewer).
   S* ray() { return lambda_star_; }
+  // A residual vector of vars() entries (append's dependence test, farkas) is formed in the
+  // search's products' storage: each is followed by a KKT solve and a new search (or, after
+  // farkas, a certificate that forms the products again) before products_ is read.
+  S* scratch() {
+    if constexpr (kProductsHoldVars) return products_;
+    return scratch_;
+  }
 
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
   S L(int i, int j) const { return l_[i * (i - 1) / 2 + j]; }
@@ -421,13 +429,14 @@ class ActiveSetSolver {
     const int m = num_active_;
     const int s = side == 0 ? 1 : side;
     const S nrm = rows.inner(row, s, row, s);
-    for (int k = 0; k < m; ++k) work_[k] = rows.inner(row_[k], side_[k] == 0 ? 1 : side_[k], row, s);
-    forward(work_);  // y = L^-1 r
+    S* y = w_;  // y = L^-1 r, in w_'s storage: the KKT solve that follows an append writes w again
+    for (int k = 0; k < m; ++k) y[k] = rows.inner(row_[k], side_[k] == 0 ? 1 : side_[k], row, s);
+    forward(y);
     S pivot = nrm;
-    for (int k = 0; k < m; ++k) pivot -= work_[k] * work_[k] / d_[k];
+    for (int k = 0; k < m; ++k) pivot -= y[k] * y[k] / d_[k];
     const bool full = m >= rows.vars();
     if (full || !(pivot > SolverTolerances<S>::pivot * nrm)) {
-      for (int k = 0; k < m; ++k) ray()[k] = work_[k];
+      for (int k = 0; k < m; ++k) ray()[k] = y[k];
       backward(ray());  // G^-1 r = L^-T D^-1 y
       for (int k = 0; k < m; ++k) ray()[k] = -ray()[k];
       // A small pivot is a difference of nearly equal terms whose rounding grows with the
@@ -438,22 +447,23 @@ class ActiveSetSolver {
       // other way: rows 5e-9 rad apart with bounds 3e-5 apart were "parallel", hence
       // infeasible, although points 4e3 out held both.)
       if (!full) {
-        for (int j = 0; j < rows.vars(); ++j) u_[j] = 0;  // u_ is scratch until the next KKT solve
-        rows.axpy(row, s, 1, u_);
+        S* r_vec = scratch();
+        for (int j = 0; j < rows.vars(); ++j) r_vec[j] = 0;
+        rows.axpy(row, s, 1, r_vec);
         S size = std::sqrt(nrm);
         for (int k = 0; k < m; ++k) {
-          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray()[k], u_);
+          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray()[k], r_vec);
           size += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
         }
         pivot = 0;
-        for (int j = 0; j < rows.vars(); ++j) pivot += u_[j] * u_[j];
+        for (int j = 0; j < rows.vars(); ++j) pivot += r_vec[j] * r_vec[j];
         const S noise = 64 * eps() * S(rows.vars()) * size;
         if (!(pivot > noise * noise) || !std::isfinite(pivot)) return false;
       }
       if (full || !(pivot > 0)) return false;
     }
     if (m > 0)
-      for (int k = 0; k < m; ++k) L(m, k) = work_[k] / d_[k];
+      for (int k = 0; k < m; ++k) L(m, k) = y[k] / d_[k];
     d_[m] = pivot;
     row_[m] = static_cast<RowIndex>(row);
     side_[m] = static_cast<std::int8_t>(side);
@@ -472,16 +482,17 @@ class ActiveSetSolver {
     in_set_[row_[k]] &= static_cast<std::uint8_t>(side_[k] == 0 ? 0 : ~flag_of(side_[k]));
     if (block_of(row_[k]) < kBlocks) --block_members_[block_of(row_[k])];
     S a = d_[k];
-    for (int i = k + 1; i < m; ++i) work_[i] = L(i, k);
+    S* work = lambda_star_;  // free between a step's multipliers and the next KKT solve
+    for (int i = k + 1; i < m; ++i) work[i] = L(i, k);
     for (int j = k + 1; j < m; ++j) {
-      const S p = work_[j];
+      const S p = work[j];
       const S dj = d_[j] + a * p * p;
       const S b = p * a / dj;
       a = d_[j] * a / dj;
       d_[j] = dj;
       for (int i = j + 1; i < m; ++i) {
-        work_[i] -= p * L(i, j);
-        L(i, j) += b * work_[i];
+        work[i] -= p * L(i, j);
+        L(i, j) += b * work[i];
       }
     }
     for (int i = k + 1; i < m; ++i) {
@@ -518,7 +529,10 @@ class ActiveSetSolver {
       x[k] = t;
     }
   }
-  void backward(S* x) const {
+  // Always inlined: left to its heuristics, GCC compiled Controller<8,6>'s steps 4 % slower on
+  // the M7 (mean and worst step) after unrelated changes elsewhere, e.g. in the controller's
+  // members; inlined, the figures stay put.
+  [[gnu::always_inline]] void backward(S* x) const {
     for (int k = 0; k < num_active_; ++k) x[k] /= d_[k];
     for (int i = num_active_ - 1; i > 0; --i) {
       const S* li = &l_[i * (i - 1) / 2];
@@ -549,15 +563,15 @@ class ActiveSetSolver {
   // the bounds themselves. It only stops the search; the certificate never uses it.
   void primal_from_multipliers(const Rows& rows) {
     const int n = rows.vars();
-    for (int j = 0; j < n; ++j) u_[j] = 0;
+    for (int j = 0; j < n; ++j) w_[j] = 0;  // u, then w = u - v in place
     S sum = v_norm_;
     for (int k = 0; k < num_active_; ++k) {
-      rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], u_);
+      rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], -lambda_[k], w_);
       sum += std::fabs(lambda_[k]) / rows.inv_norm(row_[k]);
     }
     S big = 0;
     for (int j = 0; j < n; ++j) {
-      w_[j] = v_ ? u_[j] - v_[j] : u_[j];
+      if (v_) w_[j] -= v_[j];
       big = std::fmax(big, std::fabs(w_[j]));
     }
     noise_ = 4 * eps() * sum + rounding(rows) * big * std::sqrt(S(n));
@@ -764,11 +778,12 @@ class ActiveSetSolver {
   S lambda_star_[kMaxActive];
   S y_[kMaxActive];  // L^-1 (-d_W) for the first y_valid_ members (solve_kkt)
   int y_valid_ = 0;
-  S work_[kMaxActive];
   S d_[kMaxActive];
   S vdot_[kMaxActive];  // e_k . v of each member: the shift of its bound in u
   S l_[kMaxActive * (kMaxActive - 1) / 2 + 1];
-  S u_[kMaxVars];
+  // scratch(): products_ where it holds vars() entries (BlockRows: always), else its own
+  static constexpr bool kProductsHoldVars = kMaxRows >= kMaxVars;
+  S scratch_[kProductsHoldVars ? 1 : kMaxVars];
   S w_[kMaxVars];
   const S* v_ = nullptr;      // during solve()
   const S* scale_ = nullptr;  // during solve()
