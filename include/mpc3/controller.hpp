@@ -146,7 +146,7 @@ class Controller {
   Result step(const Axes& position, const Axes& velocity, const Axes& target_position,
               const Axes& target_velocity, const KeepOutScene<Fc, Fo, Scalar>& scene) {
     static_assert(K > 0, "keep-out needs Controller<N, Q, Scalar, K> with K > 0 rows");
-    if (!keepout_.enabled) return step(position, velocity, target_position, target_velocity);
+    if (!ko_.options.enabled) return step(position, velocity, target_position, target_velocity);
     Result r;
     if (!scene.valid(kCoeffs)) return r;
     Plan<N, Q, Scalar> p = plan_;  // the plan being made: its node positions are evaluated
@@ -158,7 +158,7 @@ class Controller {
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
     KeepOutCandidate<Scalar>* added = ko_.rows;
-    for (int pass = 0; pass < keepout_.passes && r.status == Status::kOptimal; ++pass) {
+    for (int pass = 0; pass < ko_.options.passes && r.status == Status::kOptimal; ++pass) {
       KeepOutShortlist<Scalar, K> wanted;
       wanted.capacity = K - qp_.num_coupled();
       r.status = find_keepout_rows(p, scene, added, qp_.num_coupled(), wanted);
@@ -169,9 +169,9 @@ class Controller {
         // g . (gamma_k alpha + h v0 (tau_k + 1) + x0 - r_o) >= s_thr, alpha terms on the left
         const Vec3 offset = p.half_horizon * ko_.nodes(c.node, kCoeffs) * velocity.template head<3>() +
                             position.template head<3>() - obstacle_at(scene, c.obstacle, c.node);
-        const Scalar lo = keepout_.threshold - (c.g[0] * offset(0) + c.g[1] * offset(1) + c.g[2] * offset(2));
+        const Scalar lo = ko_.options.threshold - (c.g[0] * offset(0) + c.g[1] * offset(1) + c.g[2] * offset(2));
         added[qp_.num_coupled()] = c;
-        if (!qp_.add_coupled(c.node, c.g, lo, keepout_.softness)) ++r.keepout_dropped;
+        if (!qp_.add_coupled(c.node, c.g, lo, ko_.options.softness)) ++r.keepout_dropped;
       }
       r.status = qp_.solve(z, p.alpha, p.slack);
       r.iterations += qp_.solver().iterations();
@@ -198,10 +198,19 @@ class Controller {
   // enabled without row capacity (K = 0).
   Status set_keepout(const KeepOutOptions<Scalar>& o) {
     if (!o.valid() || (K == 0 && o.enabled)) return Status::kInvalidData;
-    keepout_ = o;
+    if constexpr (K > 0) ko_.options = o;
     return Status::kOptimal;
   }
-  const KeepOutOptions<Scalar>& keepout() const { return keepout_; }
+  // (K = 0: the defaults, keep-out disabled; disabled options set there have nothing to act on
+  // and are not kept.)
+  const KeepOutOptions<Scalar>& keepout() const {
+    if constexpr (K > 0) {
+      return ko_.options;
+    } else {
+      static const KeepOutOptions<Scalar> none;
+      return none;
+    }
+  }
 
   // Forget the warm start.
   void reset() {
@@ -362,9 +371,9 @@ class Controller {
     bool evaluated = false, prev_evaluated = false;
     for (int o = 0; o < scene.count; ++o) {
       const Pose<Scalar>& obstacle = scene.obstacle_poses[o];
-      bool near = (now - obstacle.position).norm() <= keepout_.activation_radius;
+      bool near = (now - obstacle.position).norm() <= ko_.options.activation_radius;
       for (int k = 0; k < kCoeffs && scene.obstacle_paths && !near; ++k)
-        near = (now - obstacle_at(scene, o, k)).norm() <= keepout_.activation_radius;
+        near = (now - obstacle_at(scene, o, k)).norm() <= ko_.options.activation_radius;
       if (!near) continue;
       if (!evaluated) at = node_positions(p), evaluated = true;
       for (int k = 0; k < kCoeffs; ++k) {
@@ -374,26 +383,26 @@ class Controller {
         const Pose<Scalar> there(obstacle_at(scene, o, k), obstacle.rotation);
         if (scene.obstacle_radii &&
             (at.col(k) - there.position).norm() >=
-                keepout_.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
+                ko_.options.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
         // s and ds/dr only: no contact-point search (scale_factor's contact_point); warm from
         // the basis this node had last time against this obstacle.
         // (scene.valid() checked the bodies and rotations once for the step.)
         const auto sf = detail::scale_factor_of_valid(
             *scene.chaser, Pose<Scalar>(at.col(k), scene.chaser_attitude), scene.obstacles[o], there,
-            keepout_.lp_iterations, false, basis(ko_.node_bases, o, k));
+            ko_.options.lp_iterations, false, basis(ko_.node_bases, o, k));
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
-        if (!(sf.s < keepout_.threshold)) continue;
+        if (!(sf.s < ko_.options.threshold)) continue;
         KeepOutCandidate<Scalar> c;
         c.s = sf.s, c.obstacle = o, c.node = k;
         for (int i = 0; i < 3; ++i) c.g[i] = sf.ds_dr_chaser(i);
-        if (keepout_.from_previous_plan && plan_.valid) {
+        if (ko_.options.from_previous_plan && plan_.valid) {
           // Linearise where the previous plan had this node, if that was farther out: its facet
           // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
           if (!prev_evaluated) prev_at = node_positions(plan_), prev_evaluated = true;
           const auto sp = detail::scale_factor_of_valid(
               *scene.chaser, Pose<Scalar>(prev_at.col(k), scene.chaser_attitude), scene.obstacles[o],
-              there, keepout_.lp_iterations, false, basis(ko_.previous_bases, o, k));
+              there, ko_.options.lp_iterations, false, basis(ko_.previous_bases, o, k));
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }
@@ -451,9 +460,9 @@ class Controller {
   };
   JumpStart jump_start_;
   Axes target_ = Axes::Zero(), target_velocity_ = Axes::Zero();  // the last plan's target
-  KeepOutOptions<Scalar> keepout_;
-  // What keep-out rows need between steps; nothing without them (K = 0: 160 B less at <3,3>).
+  // What keep-out rows need between steps; nothing without them (K = 0: 208 B less at <3,3>).
   struct KeepOutState {
+    KeepOutOptions<Scalar> options;
     // Row k: gamma(tau_k), the position at node k from alpha, then tau_k + 1.
     Eigen::Matrix<Scalar, kCoeffs, kCoeffs + 1, Eigen::RowMajor> nodes;
     KeepOutCandidate<Scalar> rows[K > 0 ? K : 1];  // the last step's rows

@@ -416,6 +416,12 @@ void invalid_input_changes_nothing() {
   CHECK(a.keepout().enabled && a.keepout().threshold == 1.5);
   mpc3::Controller<3, 3> no_rows;
   CHECK(no_rows.set_keepout(enabled()) == mpc3::Status::kInvalidData);
+  // Without rows (K = 0) disabled options are accepted but have nothing to act on: keepout()
+  // stays the defaults, disabled (the options are not stored there).
+  auto disabled = enabled();
+  disabled.enabled = false, disabled.threshold = 2;
+  CHECK(no_rows.set_keepout(disabled) == mpc3::Status::kOptimal);
+  CHECK(!no_rows.keepout().enabled && no_rows.keepout().threshold == mpc3::KeepOutOptions<double>().threshold);
 
   const auto invalid = [&](const mpc3::KeepOutScene<6, 6, double>& s, const Vec3<double>& xx) {
     return a.step(xx, v, goal, Vec3<double>::Zero(), s).status == mpc3::Status::kInvalidData;
