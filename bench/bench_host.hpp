@@ -373,6 +373,11 @@ struct OsqpGen : Contender {
     } else {
       d.f(x, v, xt, qv.data());
       d.upper(v, uu.data());
+      // A row without a bound (mpc3's default withdraws the node velocity rows within the first
+      // control period: +inf) as OSQP's own infinity, as its Python interface passes it: the
+      // generated solver takes the vector as given, and with +inf it met its tolerances on none
+      // of the 400 steps (4,000 iterations each).
+      for (double& b : uu) b = std::fmin(b, OSQP_INFTY);
     }
     osqp_update_data_vec(s, qv.data(), l.data(), uu.data());
     osqp_solve(s);
