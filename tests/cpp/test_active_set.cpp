@@ -212,6 +212,39 @@ void redundant_equalities() {
   CHECK(qp.solve(f, lo, hi, x) == mpc3::Status::kInfeasible);
 }
 
+// A provider with fewer rows than variables: the solver's residual vectors (a dependent row's,
+// the Farkas combination's) need vars() entries, more than the search's products hold, so they
+// get storage of their own there (ActiveSetSolver::scratch), a layout no other test compiles.
+// Dependent rows, consistent and not, in 4 variables with 2 rows: the same answers, to the bit,
+// as with room for 8 rows.
+void few_rows_have_their_own_scratch() {
+  mpc3::DenseQp<4, 2, double> small;
+  mpc3::DenseQp<4, 8, double> roomy;
+  const double H[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  const double A[8] = {1, 1, 0, 0, 1, 1, 0, 0};  // the same row twice
+  CHECK(small.setup(4, 2, H, A) == mpc3::Status::kOptimal);
+  CHECK(roomy.setup(4, 2, H, A) == mpc3::Status::kOptimal);
+  const double f[4] = {-5, -5, 1, 0};
+  struct Case {
+    double lo[2], hi[2];
+    mpc3::Status expected;
+  } cases[] = {
+      {{1, 1}, {1, 1}, mpc3::Status::kOptimal},       // x0 + x1 = 1, twice
+      {{1, 2}, {1, 2}, mpc3::Status::kInfeasible},    // = 1 and = 2
+      {{-inf, 2}, {1, inf}, mpc3::Status::kInfeasible},  // <= 1 and >= 2
+      {{-inf, 0.5}, {1, inf}, mpc3::Status::kOptimal},   // <= 1 and >= 0.5
+  };
+  for (const Case& c : cases) {
+    double xs[4] = {}, xr[4] = {};
+    const mpc3::Status ss = small.solve(f, c.lo, c.hi, xs), sr = roomy.solve(f, c.lo, c.hi, xr);
+    CHECK(ss == c.expected && sr == c.expected);
+    if (ss == mpc3::Status::kOptimal) {
+      CHECK_NEAR(xs[0] + xs[1], 1.0, 1e-14);
+      for (int j = 0; j < 4; ++j) CHECK(xs[j] == xr[j]);
+    }
+  }
+}
+
 // Found by fuzz/fuzz_dense_qp (each was kOptimal with a bound broken, or kInfeasible for a
 // feasible problem, before the fix named).
 
@@ -537,6 +570,7 @@ int main() {
   invalid_data_changes_nothing();
   asymmetric_h_uses_the_lower_triangle();
   redundant_equalities();
+  few_rows_have_their_own_scratch();
   multiplier_overflow_writes_nothing();
   fuzz_overflowing_row_norms();
   fuzz_underflowing_bound();
