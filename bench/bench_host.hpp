@@ -443,6 +443,9 @@ struct Figures {
   long allocs_per_rep = 0;
   std::vector<int> iters;  // per step, repetition 1
   int worst_step = -1, worst_step_iters = 0;
+  // The same after step 0, each repetition's first solve after set-up (cold for every contender):
+  // the warm loop's worst, which bounds a controller that runs on.
+  int warm_worst_step = -1, warm_worst_step_iters = 0;
 };
 
 struct Params {
@@ -526,6 +529,10 @@ inline std::vector<Figures> run_point(std::vector<std::unique_ptr<Contender>>& c
   for (auto& f : fig) {  // the worst step (of the per-step minima) and its active-set changes
     f.worst_step = int(std::max_element(f.min_ns.begin(), f.min_ns.end()) - f.min_ns.begin());
     f.worst_step_iters = f.worst_step < int(f.iters.size()) ? f.iters[size_t(f.worst_step)] : 0;
+    if (f.min_ns.size() > 1) {
+      f.warm_worst_step = int(std::max_element(f.min_ns.begin() + 1, f.min_ns.end()) - f.min_ns.begin());
+      f.warm_worst_step_iters = f.warm_worst_step < int(f.iters.size()) ? f.iters[size_t(f.warm_worst_step)] : 0;
+    }
   }
   return fig;
 }
@@ -622,11 +629,13 @@ struct Output {
                     "%s\n  {\"name\":\"%s\",\"family\":\"%s\",\"qp\":\"%s\",\"median_ns\":%.0f,\"p99_ns\":%.0f,"
                     "\"worst_ns\":%.0f,\"mean_ns\":%.1f,\"iter_mean\":%.3f,\"iter_max\":%d,\"memory_bytes\":%ld,"
                     "\"memory_kind\":\"%s\",\"cost\":%.9g,\"u_excess\":%.3e,\"v_excess\":%.3e,\"failures\":%d,"
-                    "\"allocs_per_loop\":%ld,\"final_error\":%.3e,\"worst_step\":%d,\"worst_step_iters\":%d}",
+                    "\"allocs_per_loop\":%ld,\"final_error\":%.3e,\"worst_step\":%d,\"worst_step_iters\":%d,"
+                    "\"warm_worst_ns\":%.0f,\"warm_worst_step\":%d,\"warm_worst_step_iters\":%d}",
                     i ? "," : "", json_escape(f.name).c_str(), f.family.c_str(), f.qp.c_str(), s.median, s.p99,
                     s.worst, s.mean, f.iter_mean, f.iter_max, f.memory_bytes, json_escape(f.memory_kind).c_str(),
                     f.cost, f.u_excess, f.v_excess, f.failures, f.allocs_per_rep, f.final_error, f.worst_step,
-                    f.worst_step_iters);
+                    f.worst_step_iters, f.warm_worst_step >= 0 ? f.min_ns[size_t(f.warm_worst_step)] : 0.0,
+                    f.warm_worst_step, f.warm_worst_step_iters);
       json += buf;
       std::printf("  %-34s %-14s %9.0f %9.0f %10.0f %7.2f %6d %10ld %10.5f %9.1e %9.1e %5d %7ld\n", f.name.c_str(),
                   f.qp.c_str(), s.median, s.p99, s.worst, f.iter_mean, f.iter_max, f.memory_bytes, f.cost,

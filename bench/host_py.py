@@ -175,16 +175,23 @@ def run_point(q, p, ns, steps, reps, missing):
                 cost, ue, ve = task.closed_loop_metrics(xs[c.name], vs[c.name], us[c.name], scen.targets)
                 r.update(cost=cost, u_excess=ue, v_excess=ve, failures=int(fails[c.name]),
                          iter_mean=float(np.mean(it[c.name])), iter_max=int(np.max(it[c.name])),
-                         final_error=float(np.linalg.norm(xs[c.name][-1] - scen.targets[-1])))
+                         final_error=float(np.linalg.norm(xs[c.name][-1] - scen.targets[-1])),
+                         step_iters=it[c.name].copy())
         del cs
     for name in order_names:
         r = results[name]
         if r.get("ns") is not None:
-            v = np.sort(r.pop("ns"))
+            per_step, step_iters = r.pop("ns"), r.pop("step_iters", None)
+            v = np.sort(per_step)
             r.update(median_ns=float(np.median(v)), p99_ns=float(v[int(0.99 * (len(v) - 1))]),
                      worst_ns=float(v[-1]), mean_ns=float(np.mean(v)))
+            if len(per_step) > 1:  # after step 0, each repetition's cold first solve
+                k = int(np.argmax(per_step[1:])) + 1
+                r.update(warm_worst_ns=float(per_step[k]), warm_worst_step=k,
+                         warm_worst_step_iters=int(step_iters[k]) if step_iters is not None else 0)
         else:
             r.pop("ns", None)
+            r.pop("step_iters", None)
     return results
 
 

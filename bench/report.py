@@ -85,6 +85,13 @@ def worst_at(c):
     return f" (step {c['worst_step']}, {c['worst_step_iters']} it.)" if c.get("worst_step", -1) >= 0 else ""
 
 
+def warm_worst(c):
+    """The worst step after step 0 (each repetition's cold first solve), where the run has it."""
+    if c.get("warm_worst_step", -1) < 1:
+        return "-"
+    return f"{fmt_ns(c['warm_worst_ns'])} (step {c['warm_worst_step']}, {c['warm_worst_step_iters']} it.)"
+
+
 def headline(pts, q, p, title, out):
     """Every contender at (q, p) against mpc3 Controller<3,q> (and ICC peers against their n)."""
     if (q, p) not in pts:
@@ -92,13 +99,14 @@ def headline(pts, q, p, title, out):
     cs = pts[(q, p)]["contenders"]
     ref = cs.get(REF.format(q=q))
     lines = [f"\n### {title}: q = {q}, p = {p} (horizon {p * 0.5:g} s)\n",
-             "| contender | QP | median | p99 | worst | median / mpc3 | worst / mpc3 | iterations mean/max | "
-             "memory | memory / mpc3 | closed-loop cost | cost vs mpc3 | u excess | v excess | failed steps |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| contender | QP | median | p99 | worst | worst after step 0 | median / mpc3 | worst / mpc3 | "
+             "iterations mean/max | memory | memory / mpc3 | closed-loop cost | cost vs mpc3 | u excess | v excess | "
+             "failed steps |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     rows = []
     for name, c in cs.items():
         if "median_ns" not in c:
-            lines.append(f"| {name} | {c.get('qp', '')} | {c.get('stopped') or 'no figures'} |" + " |" * 12)
+            lines.append(f"| {name} | {c.get('qp', '')} | {c.get('stopped') or 'no figures'} |" + " |" * 13)
             continue
         r = ref
         if name.startswith(("DAQP on", "quadprog on", "OSQP on")):  # against mpc3 of the same n
@@ -112,12 +120,12 @@ def headline(pts, q, p, title, out):
         rows.append(dict(name=name, ratio=ratio, wratio=wratio, mratio=mratio, dcost=dcost, median=c["median_ns"]))
         lines.append(
             f"| {name} | {c.get('qp', '')} | {fmt_ns(c['median_ns'])} | {fmt_ns(c['p99_ns'])} | "
-            f"{fmt_ns(c['worst_ns'])}{worst_at(c)} | {ratio:,.1f}× | {wratio:,.1f}× | {c['iter_mean']:.2f} / {c['iter_max']} | "
+            f"{fmt_ns(c['worst_ns'])}{worst_at(c)} | {warm_worst(c)} | {ratio:,.1f}× | {wratio:,.1f}× | {c['iter_mean']:.2f} / {c['iter_max']} | "
             f"{fmt_b(mem)} | {'-' if mratio is None else f'{mratio:,.1f}×'} | {c['cost']:.4f} | "
             f"{'-' if dcost is None else f'{dcost:+.2f} %'} | {c['u_excess']:.1e} | {c['v_excess']:.1e} | "
             f"{c['failures']} |")
     for m in pts[(q, p)]["missing"]:
-        lines.append(f"| MISSING: {m} |" + " |" * 14)
+        lines.append(f"| MISSING: {m} |" + " |" * 15)
     out.append("\n".join(lines))
     return rows
 
