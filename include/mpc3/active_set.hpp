@@ -392,16 +392,11 @@ class ActiveSetSolver {
       reach = std::fmax(reach, own * rows.inv_norm(i));
     }
     reach += v_norm_;
-    S* r_vec = scratch();
-    for (int j = 0; j < rows.vars(); ++j) r_vec[j] = 0;
-    rows.axpy(row, s, 1, r_vec);
     for (int k = 0; k < num_active_; ++k) {
-      const int sk = side_[k] == 0 ? 1 : side_[k];
-      const S b = ray()[k] * bound_of(sk, lo[row_[k]], hi[row_[k]]);
+      const S b = ray()[k] * bound_of(side_[k] == 0 ? 1 : side_[k], lo[row_[k]], hi[row_[k]]);
       beta += b, size += std::fabs(b);
-      rows.axpy(row_[k], sk, ray()[k], r_vec);
-      length += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
     }
+    const S* r_vec = ray_residual(rows, row, s, length);
     S r = 0, r1 = 0;
     for (int j = 0; j < rows.vars(); ++j) r = std::fmax(r, std::fabs(r_vec[j])), r1 += std::fabs(r_vec[j]);
     const S noise = 64 * eps() * S(rows.vars()) * length;
@@ -418,6 +413,20 @@ class ActiveSetSolver {
   S* scratch() {
     if constexpr (kProductsHoldVars) return products_;
     return scratch_;
+  }
+  // The combination r = e_new + sum_k ray_k e_k of the entering (row, side s) with W by the ray
+  // in ray(), formed in scratch(); length gains sum_k |ray_k| |e_k|, the scale of r's rounding
+  // (append's dependence test, farkas). Out of line: it is off the ordinary path, and inlined
+  // twice it tipped GCC's inlining of the solve into Controller<8,6>'s slow code (+4 % on the M7).
+  [[gnu::noinline]] const S* ray_residual(const Rows& rows, int row, int s, S& length) {
+    S* r = scratch();
+    for (int j = 0; j < rows.vars(); ++j) r[j] = 0;
+    rows.axpy(row, s, 1, r);
+    for (int k = 0; k < num_active_; ++k) {
+      rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray()[k], r);
+      length += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
+    }
+    return r;
   }
 
   S& L(int i, int j) { return l_[i * (i - 1) / 2 + j]; }
@@ -447,14 +456,8 @@ class ActiveSetSolver {
       // other way: rows 5e-9 rad apart with bounds 3e-5 apart were "parallel", hence
       // infeasible, although points 4e3 out held both.)
       if (!full) {
-        S* r_vec = scratch();
-        for (int j = 0; j < rows.vars(); ++j) r_vec[j] = 0;
-        rows.axpy(row, s, 1, r_vec);
         S size = std::sqrt(nrm);
-        for (int k = 0; k < m; ++k) {
-          rows.axpy(row_[k], side_[k] == 0 ? 1 : side_[k], ray()[k], r_vec);
-          size += std::fabs(ray()[k]) / rows.inv_norm(row_[k]);
-        }
+        const S* r_vec = ray_residual(rows, row, s, size);
         pivot = 0;
         for (int j = 0; j < rows.vars(); ++j) pivot += r_vec[j] * r_vec[j];
         const S noise = 64 * eps() * S(rows.vars()) * size;
@@ -600,7 +603,8 @@ class ActiveSetSolver {
       const std::uint8_t in = in_set_[i];
       if (in != 0) {  // a member's row: a side in W is the certificate's to check, not the search's
         if (in_working_set(rows, i, in)) return;
-        if (!(!(in & kUpper) && up > 0) && !(!(in & kLower) && dn > 0)) return;
+        const bool up_outside = !(in & kUpper) && up > 0, dn_outside = !(in & kLower) && dn > 0;
+        if (!up_outside && !dn_outside) return;
       }
       const S inv = rows.inv_norm(i);
       // once a row enters (side != 0) the certificate's verdict is not needed: only a row that
