@@ -356,6 +356,13 @@ struct OsqpGen : Contender {
           }
     } else {
       for (int r = 0; r < m; ++r) l[r] = -OSQP_INFTY;
+      // A row without a bound (mpc3's default withdraws the node velocity rows within the first
+      // control period: +inf) as OSQP's own infinity, as its Python interface passes it: the
+      // generated solver takes the vector as given, and with +inf it met its tolerances on none
+      // of the 400 steps (4,000 iterations each). Clamped once here, in this contender's copy:
+      // its per-step bounds are these plus a shift far below an ulp of OSQP_INFTY.
+      for (double& b : d.hi0) b = std::fmin(b, OSQP_INFTY);
+      for (double& b : d.lo0) b = std::fmax(b, -OSQP_INFTY);
     }
     qp = std::to_string(n) + "x" + std::to_string(m);
     memory_kind = "static workspace (.data + .bss of its generated workspace object, see report)";
@@ -373,11 +380,6 @@ struct OsqpGen : Contender {
     } else {
       d.f(x, v, xt, qv.data());
       d.upper(v, uu.data());
-      // A row without a bound (mpc3's default withdraws the node velocity rows within the first
-      // control period: +inf) as OSQP's own infinity, as its Python interface passes it: the
-      // generated solver takes the vector as given, and with +inf it met its tolerances on none
-      // of the 400 steps (4,000 iterations each).
-      for (double& b : uu) b = std::fmin(b, OSQP_INFTY);
     }
     osqp_update_data_vec(s, qv.data(), l.data(), uu.data());
     osqp_solve(s);
