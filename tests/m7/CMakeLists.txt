@@ -55,17 +55,24 @@ if(MPC3_M7_DEMO_FAILURE)
   add_test(NAME m7_demo_failure COMMAND m7_fails_check)
 endif()
 
-# Instruction-count guard: Controller<3,3> double on bench/m7's closed loop (400 steps, horizon
-# 10 s, control period 0.5 s), exact guest instructions under -icount and the controller's
-# sizeof, against the committed baseline (instruction_baseline.txt; +10 % fails). Update the baseline with the figures this
-# test prints after a change that is meant to cost more, or after an improvement.
-mpc3_qemu_executable(m7_guard_ctl_3_3 ${PROJECT_SOURCE_DIR}/bench/m7/bench_m7.cpp)
-target_compile_definitions(m7_guard_ctl_3_3 PRIVATE MPC3_BENCH_KIND=1 MPC3_BENCH_N=3 MPC3_BENCH_Q=3
-                           MPC3_BENCH_SCALAR=double MPC3_BENCH_STEPS=400)
-# -g (the same code) for bench/m7/profile.py: instructions per function
-target_compile_options(m7_guard_ctl_3_3 PRIVATE -g)
-add_test(NAME m7_instruction_guard
-         COMMAND ${CMAKE_COMMAND} -DEMULATOR=${emulator} -DIMAGE=$<TARGET_FILE:m7_guard_ctl_3_3>
-                 -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/instruction_baseline.txt
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/instruction_guard.cmake)
-set_tests_properties(m7_instruction_guard PROPERTIES TIMEOUT ${MPC3_M7_TEST_TIMEOUT})
+# Instruction-count guards: Controller<3,3> and Controller<8,6> double on bench/m7's closed loop
+# (400 steps, horizon 10 s, control period 0.5 s), exact guest instructions under -icount and the
+# controller's sizeof, against the committed baselines (instruction_baseline*.txt; +10 % fails).
+# Update a baseline with the figures its test prints after a change that is meant to cost more, or
+# after an improvement. <8,6> has its own: its worst step is the working set's O(m^2) work at
+# m = 54, which <3,3> (m <= 13) barely shows, and GCC's inlining has moved it by 4 % unnoticed.
+function(mpc3_m7_guard test n q baseline)
+  set(image m7_guard_ctl_${n}_${q})
+  mpc3_qemu_executable(${image} ${PROJECT_SOURCE_DIR}/bench/m7/bench_m7.cpp)
+  target_compile_definitions(${image} PRIVATE MPC3_BENCH_KIND=1 MPC3_BENCH_N=${n} MPC3_BENCH_Q=${q}
+                             MPC3_BENCH_SCALAR=double MPC3_BENCH_STEPS=400)
+  # -g (the same code) for bench/m7/profile.py: instructions per function
+  target_compile_options(${image} PRIVATE -g)
+  add_test(NAME ${test}
+           COMMAND ${CMAKE_COMMAND} -DEMULATOR=${emulator} -DIMAGE=$<TARGET_FILE:${image}>
+                   -DBASELINE=${CMAKE_CURRENT_SOURCE_DIR}/${baseline}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/instruction_guard.cmake)
+  set_tests_properties(${test} PROPERTIES TIMEOUT ${MPC3_M7_TEST_TIMEOUT})
+endfunction()
+mpc3_m7_guard(m7_instruction_guard 3 3 instruction_baseline.txt)
+mpc3_m7_guard(m7_instruction_guard_8_6 8 6 instruction_baseline_8_6.txt)
