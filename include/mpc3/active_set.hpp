@@ -241,16 +241,23 @@ class ActiveSetSolver {
   // same w to the bit, no iteration). False: only w() is overwritten; call solve(). A caller that
   // forms the bounds per solve can leave them unformed when this answers: near the target, where
   // most steps of a docking loop are, forming them and the solve's passes were half a step.
-  bool solve_unconstrained(const Rows& rows, const S* v) {
+  // rows_hold(b, w), where the provider knows the bounds: block b's rows all provably within
+  // them at w, each side strictly (rows_hold_by_products in block_qp.hpp), for a block whose
+  // norm alone cannot show it.
+  template <typename RowsHold>
+  bool solve_unconstrained(const Rows& rows, const S* v, const RowsHold& rows_hold) {
     iterations_ = 0;
     if constexpr (Rows::kBlocks > 0) {
       if (num_active_ != 0 || !v || rows.rows() != Rows::kBlocks * Rows::kRowsPerBlock) return false;
       for (int j = 0; j < rows.vars(); ++j) w_[j] = S(0) - v[j];  // solve()'s u - v with u = 0
       for (int b = 0; b < Rows::kBlocks; ++b)
-        if (!block_holds(rows, b)) return false;
+        if (!block_holds(rows, b) && !rows_hold(b, static_cast<const S*>(w_))) return false;
       return true;
     }
     return false;
+  }
+  bool solve_unconstrained(const Rows& rows, const S* v) {
+    return solve_unconstrained(rows, v, [](int, const S*) { return false; });
   }
 
   // The solution w = R x after kOptimal (certified against the bounds).

@@ -58,6 +58,29 @@ S screening_gap(S gap0, S max_move) {
   return g > 0 ? g : S(0);
 }
 
+// One block's rows all within their bounds at u, proven by their products, each side strictly
+// against its own bound: where the block's norm cannot show it (ActiveSetSolver::block_holds),
+// because u lies across the rows or the block's gap is its tightest row's less the largest shift.
+// bench/m7's loop at a 100 s horizon: 56 of 400 steps answered without the solver by the norms
+// alone, 242 with this; at 10 s, 234 and 246. g: the block's rows (|G_r|^2 + s_r^2 = 1, s = soft),
+// the bounds as the solve forms them, lo_r + shift_r v0 .. hi_r + shift_r v0, u_b the block's
+// variables and u_s the slack's. |e . u| <= |G_r . u_b| + s_r |u_s|; the margin exceeds the
+// rounding of the products (|G_r| <= 1) and of the search's c + d - hi, as in block_holds.
+template <typename S, typename Block, typename Bounds>
+[[gnu::noinline]] bool rows_hold_by_products(const Block& g, const S* soft, const Bounds& lo, const Bounds& hi,
+                           const Bounds& shift, S v0, const S* u_b, S u_s) {
+  constexpr int kCols = Block::ColsAtCompileTime;
+  const Eigen::Map<const Eigen::Matrix<S, kCols, 1>> ub(u_b);
+  const S slack = std::fabs(u_s);
+  const S margin = S(64 * (kCols + 4)) * std::numeric_limits<S>::epsilon() * (ub.norm() + slack);
+  for (int r = 0; r < g.rows(); ++r) {  // row by row: where it cannot prove a block, it mostly fails early
+    const S s = shift(r) * v0;
+    const S room = std::fmin(hi(r) + s, -(lo(r) + s));  // -+inf stays
+    if (!(std::fabs(g.row(r).dot(ub.transpose())) + soft[r] * slack + margin < room)) return false;
+  }
+  return true;
+}
+
 // Rows provider: row i < RB Q belongs to axis i / RB; row RB Q + j is coupled row j. Upper side
 // [G_r, -s_r], lower side [-G_r, -s_r] (the slack relaxes both bounds), s_r = softness / sqrt(rho).
 template <int NB, int RB, int Q, typename S, int K = 0, bool Identical = false>
@@ -400,7 +423,12 @@ class BlockQp {
     }
     v_[Rows::kSlack] = slack_linear_ * down;  // the slack row's bounds (0, inf) need no scaling
     // Where the unconstrained minimiser provably holds every row, the bounds are not needed.
-    if (!solver_.solve_unconstrained(rows_, v_)) {
+    const auto rows_hold = [&](int a, const S* w) {
+      const int sa = Rows::stored(a);
+      return e == 0 && rows_hold_by_products(rows_.g_[sa], rows_.soft_ + a * RB, lo_[sa], hi_[sa], shift_[sa],
+                                             z(1, a), w + a * NB, w[Rows::kSlack]);
+    };
+    if (!solver_.solve_unconstrained(rows_, v_, rows_hold)) {
       for (int a = 0; a < Q; ++a) {
         const int sa = Rows::stored(a);
         const Eigen::Matrix<S, RB, 1> shift = shift_[sa] * (z(1, a) * down);

@@ -560,6 +560,80 @@ void unconstrained_step_is_the_solve() {
   CHECK(fast.solve_unconstrained(rows, v));
 }
 
+// The same with the bounds known (BlockQp's case): a block whose norm cannot show it may still be
+// proven by its rows' products against each row's own bound (rows_hold_by_products), and then too
+// only what solve() would answer. Each axis's minimiser in a random direction, scaled so that its
+// worst row is at 1 +- 1e-12 .. 1e-1 of that row's room, or anywhere out to 1.5 times it; bounds
+// lo + shift v0 .. hi + shift v0 as BlockQp forms them, shifts on half of the rows.
+void unconstrained_step_by_products_is_the_solve() {
+  using Rows = mpc3::BlockRows<4, 10, 3, double>;
+  using Bounds = Eigen::Matrix<double, 10, 1>;
+  static Rows rows;
+  static mpc3::ActiveSetSolver<Rows> fast, full;
+  check::Random rng(10);
+  double lo[Rows::kMaxRows], hi[Rows::kMaxRows], v[Rows::kMaxVars];
+  Bounds lo0[3], hi0[3], shift[3];
+  double v0[3];
+  const auto rows_hold = [&](int a, const double* w) {
+    return mpc3::rows_hold_by_products(rows.g_[a], rows.soft_ + a * 10, lo0[a], hi0[a], shift[a], v0[a], w + a * 4, w[12]);
+  };
+  int answered = 0, beyond_norm = 0, wrong = 0, broken = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const double scale = std::pow(10.0, rng.uniform(-6, 6));
+    for (int a = 0; a < 3; ++a) {
+      double gap = 1e300;
+      v0[a] = scale * rng.normal();
+      for (int r = 0; r < 10; ++r) {
+        Eigen::Vector4d g;
+        for (int j = 0; j < 4; ++j) g(j) = rng.normal();
+        const double soft = rng.uniform() < 0.5 ? 0.0 : rng.uniform();
+        rows.g_[a].row(r) = std::sqrt(1 - soft * soft) * g.normalized().transpose();
+        rows.soft_[a * 10 + r] = soft;
+        shift[a](r) = rng.uniform() < 0.5 ? 0.0 : 0.5 * rng.normal();
+        lo0[a](r) = -scale * (1 + rng.uniform()) - shift[a](r) * v0[a];
+        hi0[a](r) = scale * (1 + rng.uniform()) - shift[a](r) * v0[a];
+        lo[a * 10 + r] = lo0[a](r) + shift[a](r) * v0[a], hi[a * 10 + r] = hi0[a](r) + shift[a](r) * v0[a];
+        gap = std::fmin(gap, std::fmin(hi[a * 10 + r], -lo[a * 10 + r]));
+      }
+      rows.gap_[a] = gap * (1 - 1.0 / 4096);
+    }
+    v[12] = rng.uniform() < 0.5 ? 0 : 0.1 * scale * rng.normal();  // the slack's
+    for (int a = 0; a < 3; ++a) {  // a direction, then its worst row at f times its room
+      for (int j = 0; j < 4; ++j) v[a * 4 + j] = rng.normal();
+      double worst = 0;
+      for (int r = 0; r < 10; ++r) {
+        const double e = std::fabs(rows.g_[a].row(r).dot(Eigen::Map<Eigen::Vector4d>(v + a * 4))) +
+                         rows.soft_[a * 10 + r] * std::fabs(v[12]);
+        worst = std::fmax(worst, e / std::fmin(hi[a * 10 + r], -lo[a * 10 + r]));
+      }
+      const double f = rng.uniform() < 0.5 ? 1 + (rng.uniform() < 0.5 ? -1 : 1) * std::pow(10.0, rng.uniform(-12, -1))
+                                           : 1.5 * rng.uniform();
+      for (int j = 0; j < 4; ++j) v[a * 4 + j] *= f / worst;
+    }
+    if (t % 2) fast.reset(), full.reset();
+    const bool answer = fast.solve_unconstrained(rows, v, rows_hold);
+    CHECK(answer || fast.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
+    const mpc3::Status s = full.solve(rows, v, lo, hi);
+    if (!answer) continue;
+    ++answered;
+    CHECK(s == mpc3::Status::kOptimal);
+    for (int a = 0; a < 3; ++a)
+      beyond_norm += rows.block_norm2(a, fast.w()) >= rows.gap_[a] * rows.gap_[a] ? 1 : 0;
+    bool same = full.num_active() == 0 && fast.iterations() == 0;
+    for (int j = 0; j < 13; ++j) same = same && std::memcmp(&fast.w()[j], &full.w()[j], sizeof(double)) == 0;
+    wrong += same ? 0 : 1;
+    for (int i = 0; i < Rows::kBlockRows; ++i) {
+      const double up = rows.dot(i, 1, fast.w()) - hi[i], dn = rows.dot(i, -1, fast.w()) + lo[i];
+      broken += up > 0 || dn > 0 ? 1 : 0;
+    }
+  }
+  std::printf("solve_unconstrained with the bounds: %d of 4000 answered (%d blocks beyond their norm's reach), "
+              "%d unlike solve(), %d rows broken\n", answered, beyond_norm, wrong, broken);
+  CHECK(wrong == 0);
+  CHECK(broken == 0);
+  CHECK(answered > 200 && beyond_norm > 200);  // not vacuous: the products proved what the norm could not
+}
+
 }  // namespace
 
 int main() {
@@ -583,5 +657,6 @@ int main() {
   screening_gap_is_a_lower_bound<double>();
   screening_gap_is_a_lower_bound<float>();
   unconstrained_step_is_the_solve();
+  unconstrained_step_by_products_is_the_solve();
   return check::summary("test_active_set");
 }
