@@ -66,9 +66,11 @@ S screening_gap(S gap0, S max_move) {
 // the bounds as the solve forms them, lo_r + shift_r v0 .. hi_r + shift_r v0, u_b the block's
 // variables and u_s the slack's. |e . u| <= |G_r . u_b| + s_r |u_s|; the margin exceeds the
 // rounding of the products (|G_r| <= 1) and of the search's c + d - hi, as in block_holds.
+// Out of line: it runs only where the norm test fails.
 template <typename S, typename Block, typename Bounds>
-[[gnu::noinline]] bool rows_hold_by_products(const Block& g, const S* soft, const Bounds& lo, const Bounds& hi,
-                           const Bounds& shift, S v0, const S* u_b, S u_s) {
+[[gnu::noinline]] bool rows_hold_by_products(const Block& g, const S* soft, const Bounds& lo,
+                                             const Bounds& hi, const Bounds& shift, S v0,
+                                             const S* u_b, S u_s) {
   constexpr int kCols = Block::ColsAtCompileTime;
   const Eigen::Map<const Eigen::Matrix<S, kCols, 1>> ub(u_b);
   const S slack = std::fabs(u_s);
