@@ -492,26 +492,62 @@ void screening_gap_is_a_lower_bound() {
   CHECK(positive > 1000);  // it is not vacuous
 }
 
+// The BlockRows of the unconstrained-step tests, and what they share.
+using UnconstrainedRows = mpc3::BlockRows<4, 10, 3, double>;
+using UnconstrainedSolver = mpc3::ActiveSetSolver<UnconstrainedRows>;
+
+// Row r of axis a: a random direction of norm sqrt(1 - s^2) beside the slack's s, hard (s = 0) or
+// soft, as BlockQp normalises its rows.
+void random_block_row(UnconstrainedRows& rows, check::Random& rng, int a, int r) {
+  Eigen::Vector4d g;
+  for (int j = 0; j < 4; ++j) g(j) = rng.normal();
+  const double soft = rng.uniform() < 0.5 ? 0.0 : rng.uniform();
+  rows.g_[a].row(r) = std::sqrt(1 - soft * soft) * g.normalized().transpose();
+  rows.soft_[a * 10 + r] = soft;
+}
+
+// Where a minimiser is placed, as a factor of its limit: 1 +- 1e-12 .. 1e-1 (just inside, just
+// outside) or anywhere out to 1.5.
+double placement(check::Random& rng) {
+  return rng.uniform() < 0.5 ? 1 + (rng.uniform() < 0.5 ? -1 : 1) * std::pow(10.0, rng.uniform(-12, -1))
+                             : 1.5 * rng.uniform();
+}
+
+// An answer of solve_unconstrained (fast) beside solve() (full) on the same problem: wrong unless
+// solve() gave the same w to the bit with W empty and fast took no iteration; broken counts the
+// rows beyond their bounds by more than rel of them (apart from the solver's own checks: with W
+// empty, every row within its bounds is the KKT conditions).
+struct UnconstrainedTally {
+  int answered = 0, wrong = 0, broken = 0;
+  void add(const UnconstrainedSolver& fast, const UnconstrainedSolver& full, const UnconstrainedRows& rows,
+           const double* lo, const double* hi, double rel) {
+    ++answered;
+    bool same = full.num_active() == 0 && fast.iterations() == 0;
+    for (int j = 0; j < 13; ++j) same = same && std::memcmp(&fast.w()[j], &full.w()[j], sizeof(double)) == 0;
+    wrong += same ? 0 : 1;
+    for (int i = 0; i < UnconstrainedRows::kBlockRows; ++i) {
+      const double up = rows.dot(i, 1, fast.w()) - hi[i], dn = rows.dot(i, -1, fast.w()) + lo[i];
+      broken += up > rel * hi[i] || dn > -rel * lo[i] ? 1 : 0;
+    }
+  }
+};
+
 // solve_unconstrained answers only what solve() would: w = -v, bit for bit, with W empty. An
 // unconstrained minimiser placed along one row at 1 +- 1e-12 .. 1e-1 of the block's gap (just
 // inside, just outside) or anywhere out to 1.5 times it; soft and hard rows; cold and warm.
 void unconstrained_step_is_the_solve() {
-  using Rows = mpc3::BlockRows<4, 10, 3, double>;
-  static Rows rows;
-  static mpc3::ActiveSetSolver<Rows> fast, full;
+  static UnconstrainedRows rows;
+  static UnconstrainedSolver fast, full;
   check::Random rng(9);
-  double lo[Rows::kMaxRows], hi[Rows::kMaxRows], v[Rows::kMaxVars];
-  int answered = 0, wrong = 0, outside = 0, broken = 0;
+  double lo[UnconstrainedRows::kMaxRows], hi[UnconstrainedRows::kMaxRows], v[UnconstrainedRows::kMaxVars];
+  UnconstrainedTally tally;
+  int outside = 0;
   for (int t = 0; t < 4000; ++t) {
     const double scale = std::pow(10.0, rng.uniform(-6, 6));
     for (int a = 0; a < 3; ++a) {
       double gap = 1e300;
       for (int r = 0; r < 10; ++r) {
-        Eigen::Vector4d g;
-        for (int j = 0; j < 4; ++j) g(j) = rng.normal();
-        const double soft = rng.uniform() < 0.5 ? 0.0 : rng.uniform();  // norm 1 with the slack's
-        rows.g_[a].row(r) = std::sqrt(1 - soft * soft) * g.normalized().transpose();
-        rows.soft_[a * 10 + r] = soft;
+        random_block_row(rows, rng, a, r);
         lo[a * 10 + r] = -scale * (1 + rng.uniform()), hi[a * 10 + r] = scale * (1 + rng.uniform());
         gap = std::fmin(gap, std::fmin(hi[a * 10 + r], -lo[a * 10 + r]));
       }
@@ -519,8 +555,7 @@ void unconstrained_step_is_the_solve() {
     }
     // each axis's minimiser along one of its rows, at f times the gap
     for (int a = 0; a < 3; ++a) {
-      const double f = rng.uniform() < 0.5 ? 1 + (rng.uniform() < 0.5 ? -1 : 1) * std::pow(10.0, rng.uniform(-12, -1))
-                                           : 1.5 * rng.uniform();
+      const double f = placement(rng);
       const int r = int(rng.uniform() * 10);
       const double g2 = rows.g_[a].row(r).squaredNorm();
       for (int j = 0; j < 4; ++j) v[a * 4 + j] = -f * rows.gap_[a] * rows.g_[a](r, j) / std::sqrt(g2);
@@ -533,30 +568,21 @@ void unconstrained_step_is_the_solve() {
     CHECK(answer || fast.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
     CHECK(full.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
     if (!answer) continue;
-    ++answered;
     CHECK(was_empty);
-    bool same = full.num_active() == 0 && fast.iterations() == 0;
-    for (int j = 0; j < 13; ++j) same = same && std::memcmp(&fast.w()[j], &full.w()[j], sizeof(double)) == 0;
-    wrong += same ? 0 : 1;
-    // and, apart from the solver's own checks, every row holds there (W empty: that is the KKT
-    // conditions)
-    for (int i = 0; i < Rows::kBlockRows; ++i) {
-      const double up = rows.dot(i, 1, fast.w()) - hi[i], dn = rows.dot(i, -1, fast.w()) + lo[i];
-      broken += up > 1e-10 * hi[i] || dn > -1e-10 * lo[i] ? 1 : 0;
-    }
+    tally.add(fast, full, rows, lo, hi, 1e-10);
   }
   std::printf("solve_unconstrained: %d of 4000 answered (%d axes placed outside their gap), %d unlike solve(), "
-              "%d rows broken\n", answered, outside, wrong, broken);
-  CHECK(wrong == 0);
-  CHECK(broken == 0);
-  CHECK(answered > 400);  // not vacuous
+              "%d rows broken\n", tally.answered, outside, tally.wrong, tally.broken);
+  CHECK(tally.wrong == 0);
+  CHECK(tally.broken == 0);
+  CHECK(tally.answered > 400);  // not vacuous
   // Another row in use (the slack row) or a working set: never answered.
-  rows.first_coupled_ = Rows::kBlockRows + 1;
-  rows.soft_[Rows::kSlackRow] = 1;
+  rows.first_coupled_ = UnconstrainedRows::kBlockRows + 1;
+  rows.soft_[UnconstrainedRows::kSlackRow] = 1;
   for (double& x : v) x = 0;
   fast.reset();
   CHECK(!fast.solve_unconstrained(rows, v));
-  rows.first_coupled_ = Rows::kBlockRows;
+  rows.first_coupled_ = UnconstrainedRows::kBlockRows;
   CHECK(fast.solve_unconstrained(rows, v));
 }
 
@@ -566,36 +592,32 @@ void unconstrained_step_is_the_solve() {
 // worst row is at 1 +- 1e-12 .. 1e-1 of that row's room, or anywhere out to 1.5 times it; bounds
 // lo + shift v0 .. hi + shift v0 as BlockQp forms them, shifts on half of the rows.
 void unconstrained_step_by_products_is_the_solve() {
-  using Rows = mpc3::BlockRows<4, 10, 3, double>;
   using Bounds = Eigen::Matrix<double, 10, 1>;
-  static Rows rows;
-  static mpc3::ActiveSetSolver<Rows> fast, full;
+  static UnconstrainedRows rows;
+  static UnconstrainedSolver fast, full;
   check::Random rng(10);
-  double lo[Rows::kMaxRows], hi[Rows::kMaxRows], v[Rows::kMaxVars];
+  double lo[UnconstrainedRows::kMaxRows], hi[UnconstrainedRows::kMaxRows], v[UnconstrainedRows::kMaxVars];
   Bounds lo0[3], hi0[3], shift[3];
   double v0[3];
   const auto rows_hold = [&](int a, const double* w) {
     return mpc3::rows_hold_by_products(rows.g_[a], rows.soft_ + a * 10, lo0[a], hi0[a], shift[a], v0[a], w + a * 4, w[12]);
   };
-  int answered = 0, beyond_norm = 0, wrong = 0, broken = 0;
+  UnconstrainedTally tally;
+  int beyond_norm = 0;
   for (int t = 0; t < 4000; ++t) {
     const double scale = std::pow(10.0, rng.uniform(-6, 6));
     for (int a = 0; a < 3; ++a) {
       double gap = 1e300;
       v0[a] = scale * rng.normal();
       for (int r = 0; r < 10; ++r) {
-        Eigen::Vector4d g;
-        for (int j = 0; j < 4; ++j) g(j) = rng.normal();
-        const double soft = rng.uniform() < 0.5 ? 0.0 : rng.uniform();
-        rows.g_[a].row(r) = std::sqrt(1 - soft * soft) * g.normalized().transpose();
-        rows.soft_[a * 10 + r] = soft;
+        random_block_row(rows, rng, a, r);
         shift[a](r) = rng.uniform() < 0.5 ? 0.0 : 0.5 * rng.normal();
         lo0[a](r) = -scale * (1 + rng.uniform()) - shift[a](r) * v0[a];
         hi0[a](r) = scale * (1 + rng.uniform()) - shift[a](r) * v0[a];
         lo[a * 10 + r] = lo0[a](r) + shift[a](r) * v0[a], hi[a * 10 + r] = hi0[a](r) + shift[a](r) * v0[a];
         gap = std::fmin(gap, std::fmin(hi[a * 10 + r], -lo[a * 10 + r]));
       }
-      rows.gap_[a] = gap * (1 - 1.0 / 4096);
+      rows.gap_[a] = mpc3::screening_gap(gap, 0.0);
     }
     v[12] = rng.uniform() < 0.5 ? 0 : 0.1 * scale * rng.normal();  // the slack's
     for (int a = 0; a < 3; ++a) {  // a direction, then its worst row at f times its room
@@ -606,8 +628,7 @@ void unconstrained_step_by_products_is_the_solve() {
                          rows.soft_[a * 10 + r] * std::fabs(v[12]);
         worst = std::fmax(worst, e / std::fmin(hi[a * 10 + r], -lo[a * 10 + r]));
       }
-      const double f = rng.uniform() < 0.5 ? 1 + (rng.uniform() < 0.5 ? -1 : 1) * std::pow(10.0, rng.uniform(-12, -1))
-                                           : 1.5 * rng.uniform();
+      const double f = placement(rng);
       for (int j = 0; j < 4; ++j) v[a * 4 + j] *= f / worst;
     }
     if (t % 2) fast.reset(), full.reset();
@@ -615,23 +636,16 @@ void unconstrained_step_by_products_is_the_solve() {
     CHECK(answer || fast.solve(rows, v, lo, hi) == mpc3::Status::kOptimal);
     const mpc3::Status s = full.solve(rows, v, lo, hi);
     if (!answer) continue;
-    ++answered;
     CHECK(s == mpc3::Status::kOptimal);
     for (int a = 0; a < 3; ++a)
       beyond_norm += rows.block_norm2(a, fast.w()) >= rows.gap_[a] * rows.gap_[a] ? 1 : 0;
-    bool same = full.num_active() == 0 && fast.iterations() == 0;
-    for (int j = 0; j < 13; ++j) same = same && std::memcmp(&fast.w()[j], &full.w()[j], sizeof(double)) == 0;
-    wrong += same ? 0 : 1;
-    for (int i = 0; i < Rows::kBlockRows; ++i) {
-      const double up = rows.dot(i, 1, fast.w()) - hi[i], dn = rows.dot(i, -1, fast.w()) + lo[i];
-      broken += up > 0 || dn > 0 ? 1 : 0;
-    }
+    tally.add(fast, full, rows, lo, hi, 0);
   }
   std::printf("solve_unconstrained with the bounds: %d of 4000 answered (%d blocks beyond their norm's reach), "
-              "%d unlike solve(), %d rows broken\n", answered, beyond_norm, wrong, broken);
-  CHECK(wrong == 0);
-  CHECK(broken == 0);
-  CHECK(answered > 200 && beyond_norm > 200);  // not vacuous: the products proved what the norm could not
+              "%d unlike solve(), %d rows broken\n", tally.answered, beyond_norm, tally.wrong, tally.broken);
+  CHECK(tally.wrong == 0);
+  CHECK(tally.broken == 0);
+  CHECK(tally.answered > 200 && beyond_norm > 200);  // not vacuous: the products proved what the norm could not
 }
 
 }  // namespace
