@@ -107,6 +107,72 @@ void bench_scale_factor(int pairs, int reps) {
   std::printf("  answers disagreeing (|s - 1| > 1e-6): %d   (checksum %.3f)\n", disagree, sink);
 }
 
+// Warm LPs: each random pair of bench_scale_factor, the chaser stepping 2 mm at a time along a
+// random direction with both attitudes fixed (a plan's nodes from step to step, a path past an
+// obstacle), the basis kept from point to point. Per LP: the public one-shot scale_factor with a
+// basis (it builds the LP's matrix and factors the basis on every call), the controller's
+// detail::ScaleFactorPair (the matrix built once per pair of attitudes, the basis's factors kept),
+// and libccd's GJK at the same points.
+void bench_warm_scale_factor(int pairs, int reps) {
+  constexpr int kPath = 16;
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Box chaser = Box::box(Vec3::Constant(0.5)), target = Box::box(Vec3::Constant(0.5));
+  std::vector<mpc3::Pose<double>> pc(pairs), pt(pairs);
+  std::vector<Vec3> dir(pairs);
+  for (int i = 0; i < pairs; ++i) {
+    pc[i] = mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
+    pt[i] = mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
+    dir[i] = Vec3(u(rng), u(rng), u(rng)).normalized() * 0.002;
+  }
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = ccd.support2 = cube_support;
+  ccd.center1 = ccd.center2 = cube_center;
+  ccd.max_iterations = 500;
+  std::vector<double> t_one(pairs, 1e300), t_pair(pairs, 1e300), t_gjk(pairs, 1e300);
+  double sink = 0;
+  int warm = 0, total = 0, differ = 0;
+  for (int rep = 0; rep < reps; ++rep)
+    for (int i = 0; i < pairs; ++i) {
+      mpc3::ScaleFactorBasis b_one, b_pair;
+      double s_one[kPath], s_pair[kPath];
+      auto t0 = Clock::now();
+      for (int j = 0; j < kPath; ++j) {
+        const mpc3::Pose<double> at(pc[i].position + j * dir[i], pc[i].rotation);
+        s_one[j] = mpc3::scale_factor(chaser, at, target, pt[i], 100, false, &b_one).s;
+      }
+      auto t1 = Clock::now();
+      mpc3::detail::ScaleFactorPair<6, 6, double> pair(chaser, pc[i].rotation, target, pt[i].rotation);
+      for (int j = 0; j < kPath; ++j) {
+        const auto r = pair.solve(pc[i].position + j * dir[i], pt[i].position, 100, false, &b_pair);
+        s_pair[j] = r.s;
+        if (rep == 0 && j > 0) warm += r.iterations == 0, ++total;
+      }
+      auto t2 = Clock::now();
+      for (int j = 0; j < kPath; ++j) {
+        const CcdCube a{pc[i].position + j * dir[i], pc[i].rotation, 0.5};
+        const CcdCube b{pt[i].position, pt[i].rotation, 0.5};
+        sink += ccdGJKIntersect(&a, &b, &ccd);
+      }
+      auto t3 = Clock::now();
+      for (int j = 0; j < kPath; ++j) sink += s_one[j], differ += s_one[j] != s_pair[j];
+      t_one[i] = std::min(t_one[i], ns(t0, t1) / kPath);
+      t_pair[i] = std::min(t_pair[i], ns(t1, t2) / kPath);
+      t_gjk[i] = std::min(t_gjk[i], ns(t2, t3) / kPath);
+    }
+  const double one = median(t_one), pr = median(t_pair), g = median(t_gjk);
+  std::printf("\nwarm scale factor, the same two cubes, %d paths of %d points 2 mm apart, attitudes fixed "
+              "(%d of %d LPs answered by the previous basis), per LP: mean over a path, median over "
+              "paths, minimum over %d repetitions, ns:\n", pairs, kPath, warm, total, reps);
+  std::printf("  %-44s median %7.0f  p90 %7.0f   mpc3/GJK %.2fx\n", "mpc3::scale_factor with a basis (one-shot)",
+              one, quantile(t_one, 0.9), one / g);
+  std::printf("  %-44s median %7.0f  p90 %7.0f   mpc3/GJK %.2fx\n", "ScaleFactorPair (the controller's LPs)",
+              pr, quantile(t_pair, 0.9), pr / g);
+  std::printf("  %-44s median %7.0f  p90 %7.0f\n", "libccd ccdGJKIntersect (yes/no)", g, quantile(t_gjk, 0.9));
+  std::printf("  s differing between the two, bit for bit: %d   (checksum %.3f)\n", differ, sink);
+}
+
 template <int K>
 using Ctl = mpc3::Controller<3, 3, double, K>;
 
@@ -189,6 +255,7 @@ int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
   std::printf("bench_keepout: keep-out scale factor and controller step (native, %s)\n", __VERSION__);
   bench_scale_factor(quick ? 200 : 2000, quick ? 3 : 10);
+  bench_warm_scale_factor(quick ? 200 : 2000, quick ? 3 : 10);
   bench_controller(quick ? 2 : 7);
   return 0;
 }

@@ -29,6 +29,7 @@
 #include "scaling.hpp"
 #include "status.hpp"
 
+#include <optional>
 #include <type_traits>
 
 namespace mpc3 {
@@ -376,21 +377,25 @@ class Controller {
         near = (now - obstacle_at(scene, o, k)).norm() <= ko_.options.activation_radius;
       if (!near) continue;
       if (!evaluated) at = node_positions(p), evaluated = true;
+      // This obstacle's LPs share their matrix (the attitudes are the step's) and the factors of
+      // their last basis: built at the first node that needs an LP.
+      std::optional<detail::ScaleFactorPair<Fc, Fo, Scalar>> pair;
       for (int k = 0; k < kCoeffs; ++k) {
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
-        const Pose<Scalar> there(obstacle_at(scene, o, k), obstacle.rotation);
+        const Vec3 there = obstacle_at(scene, o, k);
         if (scene.obstacle_radii &&
-            (at.col(k) - there.position).norm() >=
+            (at.col(k) - there).norm() >=
                 ko_.options.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
         // s and ds/dr only: no contact-point search (scale_factor's contact_point); warm from
         // the basis this node had last time against this obstacle.
         // (scene.valid() checked the bodies and rotations once for the step.)
-        const auto sf = detail::scale_factor_of_valid(
-            *scene.chaser, Pose<Scalar>(at.col(k), scene.chaser_attitude), scene.obstacles[o], there,
-            ko_.options.lp_iterations, false, basis(ko_.node_bases, o, k));
+        if (!pair)
+          pair.emplace(*scene.chaser, scene.chaser_attitude, scene.obstacles[o], obstacle.rotation);
+        const auto sf = pair->solve(at.col(k), there, ko_.options.lp_iterations, false,
+                                    basis(ko_.node_bases, o, k));
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
         if (!(sf.s < ko_.options.threshold)) continue;
         KeepOutCandidate<Scalar> c;
@@ -400,9 +405,8 @@ class Controller {
           // Linearise where the previous plan had this node, if that was farther out: its facet
           // is the one the chaser is moving along (see KeepOutOptions::from_previous_plan).
           if (!prev_evaluated) prev_at = node_positions(plan_), prev_evaluated = true;
-          const auto sp = detail::scale_factor_of_valid(
-              *scene.chaser, Pose<Scalar>(prev_at.col(k), scene.chaser_attitude), scene.obstacles[o],
-              there, ko_.options.lp_iterations, false, basis(ko_.previous_bases, o, k));
+          const auto sp = pair->solve(prev_at.col(k), there, ko_.options.lp_iterations, false,
+                                      basis(ko_.previous_bases, o, k));
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }

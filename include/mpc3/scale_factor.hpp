@@ -126,22 +126,26 @@ class SmallLP {
   using Tol = ScaleFactorTolerances<S>;
 
   int rows = 0;
-  Eigen::Matrix<S, M, 4, Eigen::RowMajor> g;
-  Eigen::Matrix<S, M, 1> h;
+  Eigen::Matrix<S, M, 4, Eigen::RowMajor> g = Eigen::Matrix<S, M, 4, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<S, M, 1> h = Eigen::Matrix<S, M, 1>::Zero();  // g, h: rows beyond `rows` unread
   Vec4 x = Vec4::Zero();
   int w[4] = {0, 0, 0, 0};
   int k = 0;
   S lambda[4] = {0, 0, 0, 0};  // multipliers of w after kOptimal
   int iterations = 0;
 
-  // Feasibility tolerances; call after filling g, h. The row norms follow on first use: a warm
-  // start that holds (from_basis) needs none of them.
+  // After a change of g: the row norms follow on first use (a warm start that holds needs none),
+  // and the kept factors of a basis are stale.
+  void rows_changed() {
+    norms_ready_ = false;
+    lu_rows_[0] = -1;
+  }
+  // Feasibility tolerances of solve() and to_vertex(); call after filling h.
   void prepare() {
     for (int j = 0; j < rows; ++j) tol_[j] = Tol::feasibility * (1 + std::fabs(h(j)));
-    norms_ready_ = false;
   }
   S slack(int j) const { return h(j) - g.row(j).dot(x); }
-  S tol(int j) const { return tol_[j]; }
+  S tol(int j) const { return tol_[j]; }  // after prepare()
 
   void set_working(const int* rows_in, int n) {
     for (int j = 0; j < rows; ++j) in_w_[j] = false;
@@ -247,24 +251,53 @@ class SmallLP {
 
   // x and the multipliers from the basis rows_in (ascending) alone: the vertex g_w x = h_w and
   // g_w' lambda = -e_4, by Gaussian elimination (exact on exact data, such as axis-aligned
-  // boxes). True if that vertex is feasible (every row within the final residual check's
-  // tolerance) and the multipliers are dual feasible, i.e. the basis is optimal for min s.
+  // boxes). The factors, the multipliers and their checks depend on g alone, so those of the last
+  // basis factored are kept (until rows_changed()): a basis seen before costs the vertex's solve.
+  // True if the multipliers are dual feasible and stationary (within kStationary); whether the
+  // vertex is feasible is the caller's check, after refine().
+  static constexpr S kStationary = 100 * Tol::feasibility;  // of |c| = 1
   bool from_basis(const int* rows_in) {
     for (int i = 0; i < 4; ++i)
       if (rows_in[i] < 0 || rows_in[i] >= rows) return false;
     set_working(rows_in, 4);
+    bool kept = true;
+    for (int i = 0; i < 4; ++i) kept = kept && lu_rows_[i] == w[i];
+    if (!kept) {
+      for (int i = 0; i < 4; ++i) lu_.row(i) = g.row(w[i]);
+      lu_rows_[0] = -1;
+      if (!lu4()) return false;
+      const Vec4 lam = lu_solve_transpose(Vec4(0, 0, 0, -1));
+      lambda_max = 0, lambda_min = std::numeric_limits<S>::infinity();
+      for (int i = 0; i < 4; ++i) {
+        lambda[i] = lu_lambda_[i] = lam(i);
+        lambda_max = lambda[i] > lambda_max ? lambda[i] : lambda_max;
+        lambda_min = lambda[i] < lambda_min ? lambda[i] : lambda_min;
+      }
+      lu_dual_ = lambda_max > 0 && lambda_min >= -Tol::dual * lambda_max &&
+                 stationarity() <= kStationary;
+      for (int i = 0; i < 4; ++i) lu_rows_[i] = w[i];
+    } else {
+      for (int i = 0; i < 4; ++i) lambda[i] = lu_lambda_[i];
+    }
+    basis_factored_ = true;
     Vec4 hw;
-    for (int i = 0; i < 4; ++i) lu_.row(i) = g.row(w[i]), hw(i) = h(w[i]);
-    if (!(basis_factored_ = lu4())) return false;
+    for (int i = 0; i < 4; ++i) hw(i) = h(w[i]);
     x = lu_solve(hw);
-    const Vec4 lam = lu_solve_transpose(Vec4(0, 0, 0, -1));
-    S most = 0;
-    for (int i = 0; i < 4; ++i) lambda[i] = lam(i), most = lam(i) > most ? lam(i) : most;
-    if (!(most > 0)) return false;
-    for (int i = 0; i < 4; ++i)
-      if (lambda[i] < -Tol::dual * most) return false;
-    for (int j = 0; j < rows; ++j)
-      if (!in_w_[j] && !(slack(j) >= -10 * tol_[j])) return false;
+    return lu_dual_;
+  }
+  S lambda_max = 0, lambda_min = 0;  // of lambda, after from_basis
+
+  // After from_basis and refine(): whether every row holds at x (within 10 feasibility
+  // tolerances) and, if so, the rows active there (within Tol::active), ascending.
+  template <int A>
+  bool vertex_feasible(int (&act)[A], int& na) const {
+    const Eigen::Matrix<S, M, 1> slack = h - g * x;  // all M rows in one product, the rest unread
+    na = 0;
+    for (int j = 0; j < rows; ++j) {
+      const S size = 1 + std::fabs(h(j));
+      if (!(slack(j) >= -10 * Tol::feasibility * size)) return false;
+      if (slack(j) <= Tol::active * size) act[na++] = j;
+    }
     return true;
   }
 
@@ -388,9 +421,12 @@ class SmallLP {
   S tol_[M];
   bool in_w_[M];
   int factored_ = 0;  // leading working rows whose Q, L rows are current
-  Mat4 lu_;           // from_basis's factors of g_w (lu4)
+  Mat4 lu_;  // from_basis's factors (lu4) of the rows lu_rows_ (-1: none)
   int perm_[4] = {0, 1, 2, 3};
-  bool basis_factored_ = false;  // lu_ holds the factors of the working rows
+  int lu_rows_[4] = {-1, -1, -1, -1};
+  S lu_lambda_[4] = {0, 0, 0, 0};  // that basis's multipliers for min s,
+  bool lu_dual_ = false;           // and whether they are dual feasible and stationary
+  bool basis_factored_ = false;    // the working rows are lu_rows_
 };
 
 }  // namespace detail
@@ -399,46 +435,68 @@ constexpr int kMaxEnumeratedActive = 8;  // C(8, 4) = 70 bases at most, each a 4
 
 namespace detail {
 
-// scale_factor for bodies, rotations and max_iterations the caller has checked (the controller
-// checks its KeepOutScene once per step; checking each rotation again cost a tenth of each LP).
-// The positions may be anything: a non-finite offset between them is kInvalidData.
+// The scale-factor LP of one pair of bodies whose attitudes are fixed, at any positions: the
+// controller's nodes over a step, or a path past an obstacle. The LP's matrix (the faces' normals
+// in the world frame) depends on the attitudes alone, so it is built once, and the factors of the
+// last basis factored are kept with it: a warm start whose basis is still optimal then costs the
+// vertex's 4 x 4 solve and the rows' feasibility. The result is a function of the optimal basis,
+// so it is the same, to the bit, as a fresh pair's (test_scale_factor's test_pair_reuse). The
+// bodies and rotations must outlive the pair; the caller has checked them and max_iterations
+// (the controller checks its KeepOutScene once per step; checking each rotation again cost a
+// tenth of each LP).
 template <int Fc, int Ft, typename Scalar>
-ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scalar>& chaser,
-                                                        const Pose<Scalar>& pose_c,
-                                                        const Polytope<Ft, Scalar>& target,
-                                                        const Pose<Scalar>& pose_t,
-                                                        int max_iterations, bool contact_point,
-                                                        ScaleFactorBasis* basis) {
+class ScaleFactorPair {
+ public:
   using S = Scalar;
   using Vec3 = Eigen::Matrix<S, 3, 1>;
+  using Mat3 = Eigen::Matrix<S, 3, 3>;
+  using Result = ScaleFactorResult<Fc, Ft, S>;
+
+  ScaleFactorPair(const Polytope<Fc, S>& chaser, const Mat3& rotation_c, const Polytope<Ft, S>& target,
+                  const Mat3& rotation_t)
+      : chaser_(chaser), target_(target), Rc_(rotation_c), Rt_(rotation_t) {
+    const int nc = chaser.num_faces(), nt = target.num_faces();
+    // Row j: the face's normal in the world frame, A_j R', and -b_j; the target's rows follow
+    // the chaser's faces, overwriting the zero rows beyond them.
+    lp_.g.template topLeftCorner<Fc, 3>() = chaser.normals() * rotation_c.transpose();
+    lp_.g.template block<Ft, 3>(nc, 0) = target.normals() * rotation_t.transpose();
+    for (int j = 0; j < nc; ++j) lp_.g(j, 3) = -chaser.offsets()(j);
+    for (int j = 0; j < nt; ++j) lp_.g(nc + j, 3) = -target.offsets()(j);
+    lp_.rows_changed();
+  }
+
+  // s* and its gradients with the chaser at position_c and the target at position_t (any values:
+  // a non-finite offset between them is kInvalidData); see scale_factor below.
+  Result solve(const Vec3& position_c, const Vec3& position_t, int max_iterations,
+               bool contact_point, ScaleFactorBasis* basis);
+
+ private:
+  static constexpr int M = Fc + Ft + 1;  // both bodies' faces and the s <= s* row of the extent LPs
+  const Polytope<Fc, S>& chaser_;
+  const Polytope<Ft, S>& target_;
+  const Mat3 &Rc_, &Rt_;
+  SmallLP<M, S> lp_;
+};
+
+template <int Fc, int Ft, typename Scalar>
+ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
+    const Vec3& position_c, const Vec3& position_t, int max_iterations, bool contact_point,
+    ScaleFactorBasis* basis) {
   using Vec4 = Eigen::Matrix<S, 4, 1>;
   using Tol = ScaleFactorTolerances<S>;
-  constexpr int M = Fc + Ft + 1;  // both bodies' faces and the s <= s* row of the extent LPs
-  ScaleFactorResult<Fc, Ft, S> res;
-  const Vec3 rel = pose_t.position - pose_c.position;  // the origin is moved to r_c
+  Result res;
+  const Vec3 rel = position_t - position_c;  // the origin is moved to r_c
   if (!rel.allFinite()) return res;
-  const int nc = chaser.num_faces(), nt = target.num_faces();
-  const auto& Ac = chaser.normals();
-  const auto& At = target.normals();
-  const auto& bc = chaser.offsets();
-  const auto& bt = target.offsets();
-  const auto& Rc = pose_c.rotation;
-  const auto& Rt = pose_t.rotation;
+  const int nc = chaser_.num_faces(), nt = target_.num_faces();
+  const auto& Ac = chaser_.normals();
+  const auto& At = target_.normals();
+  const auto& bt = target_.offsets();
   const ScaleFactorBasis warm = basis ? *basis : ScaleFactorBasis();  // basis is reset below
-  const int* warm_rows = warm.valid() ? warm.rows : nullptr;
-
-  detail::SmallLP<M, S> lp;
+  SmallLP<M, S>& lp = lp_;
   lp.rows = nc + nt;
-  // The faces' normals in the world frame, each body's at once (row j: A_j R'); the target's
-  // rows follow the chaser's faces, overwriting the zero rows beyond them.
-  lp.g.template topLeftCorner<Fc, 3>() = Ac * Rc.transpose();
-  lp.g.template block<Ft, 3>(nc, 0) = At * Rt.transpose();
-  for (int j = 0; j < nc; ++j) lp.g(j, 3) = -bc(j), lp.h(j) = 0;
-  for (int j = 0; j < nt; ++j) {
-    lp.g(nc + j, 3) = -bt(j);
-    lp.h(nc + j) = lp.g.row(nc + j).template head<3>().dot(rel);
-  }
-  lp.prepare();
+  lp.iterations = 0;
+  for (int j = 0; j < nc; ++j) lp.h(j) = 0;
+  for (int j = 0; j < nt; ++j) lp.h(nc + j) = lp.g.row(nc + j).template head<3>().dot(rel);
 
   // Feasible start p = r_c (0 here): the target's rows need s >= -h_j / b_j.
   S s0 = 0;
@@ -451,13 +509,26 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
   if (j0 < 0) {  // r_c = r_t (the target's gauge vanishes only at its origin)
     res.status = Status::kOptimal;
     res.s = 0;
-    res.witness = pose_c.position;
+    res.witness = position_c;
     res.flags = kScaleCoincident;
     return res;
   }
+
+  // The residual check of the vertex from_basis found (refined): the multipliers' signs and
+  // stationarity (from_basis), s* > 0, primal feasibility; with it, the rows active at the vertex.
+  int act[M], na = 0;
+  const auto vertex_checks = [&]() {
+    lp.refine();
+    const S sstar = lp.x(3);
+    return std::isfinite(sstar) && sstar > 0 && lp.vertex_feasible(act, na);
+  };
+
   const Vec4 e4(0, 0, 0, 1);
   int optimal[4];
-  if (!(warm_rows && lp.from_basis(warm_rows))) {
+  if (warm.valid() && lp.from_basis(warm.rows) && vertex_checks()) {
+    for (int i = 0; i < 4; ++i) optimal[i] = warm.rows[i];
+  } else {
+    lp.prepare();
     lp.x << 0, 0, 0, s0;
     lp.set_working(&j0, 1);
     const Status st = lp.solve(e4, max_iterations);
@@ -482,40 +553,18 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
         const int t = optimal[j];
         optimal[j] = optimal[j - 1], optimal[j - 1] = t;
       }
-    if (!lp.from_basis(optimal)) {
+    if (!(lp.from_basis(optimal) && vertex_checks())) {
       res.status = Status::kNumericalFailure;
       return res;
     }
-  } else {
-    for (int i = 0; i < 4; ++i) optimal[i] = warm_rows[i];
   }
-  lp.refine();
   const Vec4 xs = lp.x;
   const S sstar = xs(3);
-
-  // Residual check: primal feasibility, dual signs, stationarity.
   S z[M];
   for (int j = 0; j < M; ++j) z[j] = 0;
-  S lmax = 0, lmin = std::numeric_limits<S>::infinity();
-  for (int i = 0; i < lp.k; ++i) {
-    z[lp.w[i]] = lp.lambda[i];
-    lmax = lp.lambda[i] > lmax ? lp.lambda[i] : lmax;
-    lmin = lp.lambda[i] < lmin ? lp.lambda[i] : lmin;
-  }
-  // With it, the rows active at the vertex.
-  constexpr S kStationary = 100 * Tol::feasibility;  // of |c| = 1
-  int act[M], na = 0;
-  bool checked = std::isfinite(sstar) && sstar > 0 && lmin >= -Tol::dual * lmax &&
-                 lp.stationarity() <= kStationary;
-  for (int j = 0; j < lp.rows && checked; ++j) {
-    const S slack = lp.slack(j);
-    checked = slack >= -10 * lp.tol(j);
-    if (slack <= Tol::active * (1 + std::fabs(lp.h(j)))) act[na++] = j;
-  }
-  if (!checked) {
-    res.status = Status::kNumericalFailure;
-    return res;
-  }
+  for (int i = 0; i < 4; ++i) z[lp.w[i]] = lp.lambda[i];
+  const int* support = optimal;  // the rows where z may be nonzero
+  int support_size = 4;
 
   // Non-unique dual: average the distinct optimal basic duals at this vertex.
   if (na > 4 && na <= kMaxEnumeratedActive) {
@@ -542,7 +591,7 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
             // tolerance) are no dual at all, and the relative sign tolerance then admits
             // multipliers of -20.
             for (int i = 0; i < 4; ++i) lp.lambda[i] = lp.lambda[i] > 0 ? lp.lambda[i] : S(0);
-            if (!(lp.stationarity() <= kStationary)) continue;
+            if (!(lp.stationarity() <= lp.kStationary)) continue;
             S cand[kMaxEnumeratedActive];
             for (int i = 0; i < na; ++i) cand[i] = 0;
             const int pos[4] = {a, b, c, e};
@@ -562,19 +611,23 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
       for (int j = 0; j < M; ++j) z[j] = 0;
       for (int q = 0; q < nd; ++q)
         for (int i = 0; i < na; ++i) z[act[i]] += duals[q][i] / S(nd);
+      support = act, support_size = na;
       if (nd > 1) res.flags |= kScaleDualSet;
     }
   }
 
   // Gradient of s in the positions (the separating normal), from both bodies' multipliers.
   Vec3 azc = Vec3::Zero(), azt = Vec3::Zero();
-  for (int j = 0; j < nc; ++j) azc += z[j] * Ac.row(j).transpose();
-  for (int j = 0; j < nt; ++j) azt += z[nc + j] * At.row(j).transpose();
-  const Vec3 grad = (Rt * azt - Rc * azc) / S(2);  // ds/dr_c = -R_c A_c' z_c = R_t A_t' z_t
+  for (int i = 0; i < support_size; ++i) {
+    const int j = support[i];
+    if (j < nc) azc += z[j] * Ac.row(j).transpose();
+    else azt += z[j] * At.row(j - nc).transpose();
+  }
+  const Vec3 grad = (Rt_ * azt - Rc_ * azc) / S(2);  // ds/dr_c = -R_c A_c' z_c = R_t A_t' z_t
 
   // Non-unique contact point: centre of P* = {p : [p; s*] feasible} in the plane orthogonal to n.
   Vec3 p = xs.template head<3>();
-  if (contact_point && (na > 4 || lmin <= Tol::dual * lmax) && grad.norm() > 0) {
+  if (contact_point && (na > 4 || lp.lambda_min <= Tol::dual * lp.lambda_max) && grad.norm() > 0) {
     const Vec3 n = grad.normalized();
     int axis = 0;  // the coordinate axis least aligned with n
     for (int i = 1; i < 3; ++i)
@@ -584,6 +637,7 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
     lp.rows = nc + nt + 1;
     lp.g.row(nc + nt) << 0, 0, 0, 1;
     lp.h(nc + nt) = sstar;
+    lp.rows_changed();
     lp.prepare();
     const int srow = nc + nt;
     const Vec3 dirs[4] = {-u, u, -v, v};
@@ -621,16 +675,29 @@ ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scala
     for (int i = 0; i < 4; ++i) basis->rows[i] = optimal[i];
   res.status = Status::kOptimal;
   res.s = sstar;
-  res.witness = pose_c.position + p;
+  res.witness = position_c + p;
   for (int j = 0; j < nc; ++j) res.z_chaser(j) = z[j];
   for (int j = 0; j < nt; ++j) res.z_target(j) = z[nc + j];
   res.ds_dr_chaser = grad;
   res.ds_dr_target = -grad;
-  const Vec3 yc = Rc.transpose() * p;
-  const Vec3 yt = Rt.transpose() * (p - rel);
+  const Vec3 yc = Rc_.transpose() * p;
+  const Vec3 yt = Rt_.transpose() * (p - rel);
   res.ds_dphi_chaser = azc.cross(yc);
   res.ds_dphi_target = azt.cross(yt);
   return res;
+}
+
+// scale_factor for bodies, rotations and max_iterations the caller has checked: one LP of a fresh
+// pair.
+template <int Fc, int Ft, typename Scalar>
+ScaleFactorResult<Fc, Ft, Scalar> scale_factor_of_valid(const Polytope<Fc, Scalar>& chaser,
+                                                        const Pose<Scalar>& pose_c,
+                                                        const Polytope<Ft, Scalar>& target,
+                                                        const Pose<Scalar>& pose_t,
+                                                        int max_iterations, bool contact_point,
+                                                        ScaleFactorBasis* basis) {
+  ScaleFactorPair<Fc, Ft, Scalar> pair(chaser, pose_c.rotation, target, pose_t.rotation);
+  return pair.solve(pose_c.position, pose_t.position, max_iterations, contact_point, basis);
 }
 
 }  // namespace detail

@@ -624,6 +624,52 @@ void test_warm_start() {
   CHECK(out_of_range.valid() && out_of_range.rows[3] < 99);  // replaced by the optimal basis
 }
 
+// The controller's way (detail::ScaleFactorPair): one pair of bodies with fixed attitudes, solved
+// at many positions with its matrix built once and the factors of its last basis kept. Every
+// answer must be the one-shot scale_factor's for the same poses, to the bit: along random walks
+// with jumps (new bases, factors refactored), with and without a basis passed, with the
+// contact-point search now and then (it adds a row to the pair's matrix), and for aligned boxes,
+// whose optima are faces and edges (the dual-set and contact-set cases).
+bool same(const Result& a, const Result& b) {
+  return a.status == b.status && a.flags == b.flags && a.iterations == b.iterations &&
+         (a.s == b.s || (a.s != a.s && b.s != b.s)) && a.z_chaser == b.z_chaser &&
+         a.z_target == b.z_target && a.ds_dr_chaser == b.ds_dr_chaser &&
+         a.ds_dphi_chaser == b.ds_dphi_chaser && a.ds_dphi_target == b.ds_dphi_target &&
+         (a.witness == b.witness || a.status != mpc3::Status::kOptimal);
+}
+void test_pair_reuse() {
+  check::Random rng(22);
+  int solves = 0, identical = 0, warm = 0, flagged = 0;
+  for (int walk = 0; walk < 24; ++walk) {
+    const bool aligned = walk % 3 == 0;
+    const Body c = aligned ? Body::box(Vec3(0.3, 0.5, 0.4)) : random_body(rng);
+    const Body t = aligned ? Body::box(Vec3(0.5, 0.3, 0.4)) : random_body(rng);
+    const Mat3 Rc = aligned ? Mat3::Identity() : random_pose(rng, Vec3::Zero()).rotation;
+    const Mat3 Rt = aligned ? Mat3::Identity() : random_pose(rng, Vec3::Zero()).rotation;
+    const Vec3 rt = 2 * unit(rng);
+    mpc3::detail::ScaleFactorPair<F, F, double> pair(c, Rc, t, Rt);
+    mpc3::ScaleFactorBasis basis, one_shot_basis;
+    Vec3 rc = Vec3::Zero();
+    for (int i = 0; i < 200; ++i) {
+      rc += (i % 50 == 49 ? 1.5 : 0.01) * unit(rng);  // mostly small steps, now and then a jump
+      if (aligned && i % 4 == 0) rc = rt + Vec3(1.6, 0.2 * rng.integer(-2, 2), 0);  // on faces and edges
+      const bool contact = i % 7 == 3, with_basis = i % 11 != 5;
+      const Result r = pair.solve(rc, rt, 100, contact, with_basis ? &basis : nullptr);
+      const Result ref = mpc3::scale_factor(c, Pose(rc, Rc), t, Pose(rt, Rt), 100, contact,
+                                            with_basis ? &one_shot_basis : nullptr);
+      ++solves;
+      identical += same(r, ref);
+      warm += with_basis && r.iterations == 0;
+      flagged += (r.flags & (mpc3::kScaleDualSet | mpc3::kScaleContactSet)) != 0;
+    }
+  }
+  std::printf("a pair reused along %d positions: %d identical to the one-shot solve, %d from the kept "
+              "basis, %d with a dual or contact set\n", solves, identical, warm, flagged);
+  CHECK(identical == solves);
+  CHECK(warm > solves / 2);
+  CHECK(flagged > 20);
+}
+
 void time_solves() {
   int it6 = 0, it20 = 0;
   const double t6 = time_cubes<6>(it6), t20 = time_cubes<20>(it20);
@@ -647,6 +693,7 @@ int main() {
   test_sliver_chaser();
   test_no_heap();
   test_warm_start();
+  test_pair_reuse();
   time_solves();
   return check::summary("test_scale_factor");
 }
