@@ -403,6 +403,10 @@ class BlockQp {
     return solve(z, alpha, slack);
   }
 
+  // Start the next solve from these members (ActiveSetSolver::seed) instead of the last set.
+  void seed(const int* row, const std::int8_t* side, int count) {
+    solver_.seed(rows_, row, side, count);
+  }
   ActiveSetSolver<Rows>& solver() { return solver_; }
   const ActiveSetSolver<Rows>& solver() const { return solver_; }
 

@@ -97,8 +97,7 @@ class Controller {
                         : (ops.T_start / (h * h)).eval();
     applied_ = applied.template cast<Scalar>();
     qp_.solver().set_max_iterations(o.max_iterations);
-    qp_.solver().reset();
-    jump_start_.count = 0;
+    reset();
     options_ = o;
     plan_ = Plan<N, Q, Scalar>();
     plan_.half_horizon = o.horizon / 2;
@@ -135,6 +134,7 @@ class Controller {
                                alpha, slack, s.row, s.side, s.count);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
+    if constexpr (K > 0) ko_.last_rows = 0;  // the kept sets are a keep-out step's
     if (s.jump) keep_jump_start(r.status, position - target_position);
     finish(alpha, slack, position, velocity, target_position, z, r);
     return r;
@@ -153,11 +153,28 @@ class Controller {
     Plan<N, Q, Scalar> p = plan_;  // the plan being made: its node positions are evaluated
     p.x0 = position, p.v0 = velocity;
     Eigen::Matrix<Scalar, 3, Q> z;
-    const Start s = start(position, target_position);
+    Start s = start(position, target_position);
+    // The step solves two QPs, without its keep-out rows and then with them. After a step that
+    // had rows, each starts from the set the same QP ended with then (ko_), not from the other's:
+    // on bench_keepout's loop (a host replay) a step with rows took 14.6 active-set changes when
+    // each solve started from the other's set, 3.9 this way. The last rows are named by
+    // (obstacle, node) before ko_.rows is rewritten.
+    const Members last = ko_.final_set;
+    const bool from_last = s.warm && s.count == 0 && ko_.last_rows > 0 && last.count > 0;
+    int last_obstacle[K] = {}, last_node[K] = {};
+    if (from_last) {
+      s.count = ko_.free_set.count;  // (none: from the last set less its keep-out members)
+      for (int i = 0; i < s.count; ++i)
+        s.row[i] = ko_.free_set.row[i], s.side[i] = ko_.free_set.side[i];
+      for (int j = 0; j < ko_.last_rows; ++j)
+        last_obstacle[j] = ko_.rows[j].obstacle, last_node[j] = ko_.rows[j].node;
+    }
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity, s.warm, z,
                                p.alpha, p.slack, s.row, s.side, s.count);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
+    ko_.free_set.keep(qp_.solver(), r.status, qp_.first_coupled());
+    ko_.last_rows = 0;
     KeepOutCandidate<Scalar>* added = ko_.rows;
     for (int pass = 0; pass < ko_.options.passes && r.status == Status::kOptimal; ++pass) {
       KeepOutShortlist<Scalar, K> wanted;
@@ -174,10 +191,28 @@ class Controller {
         added[qp_.num_coupled()] = c;
         if (!qp_.add_coupled(c.node, c.g, lo, ko_.options.softness)) ++r.keepout_dropped;
       }
+      if (pass == 0 && from_last) {  // the last set, its keep-out members where they have a row now
+        int n = 0;  // (s's seed is spent: its arrays hold this one)
+        for (int i = 0; i < last.count; ++i) {
+          int row = last.row[i];
+          if (row >= qp_.first_coupled()) {
+            const int j = row - qp_.first_coupled();
+            row = -1;
+            for (int jj = 0; jj < qp_.num_coupled(); ++jj)
+              if (added[jj].obstacle == last_obstacle[j] && added[jj].node == last_node[j])
+                row = qp_.first_coupled() + jj;
+            if (row < 0) continue;
+          }
+          s.row[n] = row, s.side[n] = last.side[i], ++n;
+        }
+        qp_.seed(s.row, s.side, n);
+      }
       r.status = qp_.solve(z, p.alpha, p.slack);
       r.iterations += qp_.solver().iterations();
     }
     r.keepout_rows = qp_.num_coupled();
+    ko_.final_set.keep(qp_.solver(), r.status, kMaxRows + K);
+    ko_.last_rows = r.keepout_rows;
     if (s.jump) keep_jump_start(r.status, position - target_position);
     finish(p.alpha, p.slack, position, velocity, target_position, z, r);
     return r;
@@ -217,6 +252,7 @@ class Controller {
   void reset() {
     qp_.solver().reset();
     jump_start_.count = 0;
+    if constexpr (K > 0) ko_.last_rows = 0;
   }
 
   const Plan<N, Q, Scalar>& plan() const { return plan_; }
@@ -312,15 +348,7 @@ class Controller {
   // anew) and the signs of the position errors, for the next jump; nothing on a failure.
   void keep_jump_start(Status status, const Axes& e) {
     if (status != Status::kOptimal) return;
-    const auto& solver = qp_.solver();
-    int n = 0;
-    for (int k = 0; k < solver.num_active(); ++k) {
-      if (solver.member_row(k) >= qp_.first_coupled()) continue;
-      jump_start_.row[n] = static_cast<RowIndex>(solver.member_row(k));
-      jump_start_.side[n] = static_cast<std::int8_t>(solver.member_side(k));
-      ++n;
-    }
-    jump_start_.count = static_cast<std::uint8_t>(n);
+    jump_start_.keep(qp_.solver(), status, qp_.first_coupled());
     for (int a = 0; a < Q; ++a) jump_start_.positive[a] = e(a) > 0;
   }
 
@@ -452,14 +480,27 @@ class Controller {
   Opts options_;
   Plan<N, Q, Scalar> plan_;
   int plan_age_ = 0;  // failed steps since plan_ was made
-  // keep_jump_start's set (no keep-out rows), in bytes where the rows' indices fit (48 B -> 32 B
-  // at <3,3>)
-  using RowIndex = std::conditional_t<(kMaxRows < 256), std::uint8_t, std::int16_t>;
-  static_assert(kVariables < 256 && kMaxRows < 32768, "JumpStart's counts and indices");
-  struct JumpStart {
+  // A working set kept for a later solve to start from (ActiveSetSolver::seed), in bytes where
+  // the rows' indices fit (48 B -> 32 B at <3,3>): the members with rows below `end`, nothing
+  // after a failure.
+  using RowIndex = std::conditional_t<(kMaxRows + K < 256), std::uint8_t, std::int16_t>;
+  static_assert(kVariables < 256 && kMaxRows + K < 32768, "Members' counts and indices");
+  struct Members {
     std::uint8_t count = 0;  // <= kVariables
     RowIndex row[kVariables];
     std::int8_t side[kVariables];
+    void keep(const ActiveSetSolver<typename Qp::Rows>& solver, Status status, int end) {
+      count = 0;
+      if (status != Status::kOptimal) return;
+      for (int k = 0; k < solver.num_active(); ++k) {
+        if (solver.member_row(k) >= end) continue;
+        row[count] = static_cast<RowIndex>(solver.member_row(k));
+        side[count] = static_cast<std::int8_t>(solver.member_side(k));
+        ++count;
+      }
+    }
+  };
+  struct JumpStart : Members {
     bool positive[Q];
   };
   JumpStart jump_start_;
@@ -473,6 +514,10 @@ class Controller {
     // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the
     // previous plan's.
     ScaleFactorBasis node_bases[kWarmObstacles][kCoeffs], previous_bases[kWarmObstacles][kCoeffs];
+    // The working sets the last step's solves ended with, without keep-out rows and with them,
+    // and the number of rows it had (0, or a step without a scene since: start as usual).
+    Members free_set, final_set;
+    int last_rows = 0;
   };
   struct NoKeepOutState {};
   std::conditional_t<(K > 0), KeepOutState, NoKeepOutState> ko_;

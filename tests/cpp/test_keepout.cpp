@@ -273,7 +273,11 @@ void rows_are_found_at_the_plans_nodes() {
   CHECK(worst <= 1e-9);
 }
 
-// Warm-started keep-out steps give the plans of cold ones.
+// Warm-started keep-out steps give the plans of cold ones, and cheaply: a step's two QPs (without
+// its keep-out rows, then with them) each start from the set the same QP ended with on the last
+// step, so a step with rows needs a few active-set changes, not the 15 of starting each QP from
+// the other's set (1,428 changes against 1,669 cold in the steps with rows of this loop before,
+// 438 now). A step without a scene and a target jump in the loop take the other starts.
 void warm_equals_cold() {
   Scene<double> sc({0.3, 0.32, 0}, Mat3<double>::Identity(), Mat3<double>::Identity());
   C4 warm, cold;
@@ -284,23 +288,28 @@ void warm_equals_cold() {
   warm.set_keepout(enabled());
   cold.set_keepout(enabled());
   Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero();
-  const Vec3<double> goal(0.6, 0.6, 0);
+  Vec3<double> goal(0.6, 0.6, 0);
   double worst = 0;
   long it_warm = 0, it_cold = 0;
+  int with_rows = 0;
   for (int k = 0; k < 300; ++k) {
-    const auto a = warm.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
-    const auto b = cold.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
+    if (k == 200) goal = Vec3<double>(0, 0.05, 0);  // back past the obstacle: a jump
+    const bool scene = k != 20;                       // one step without keep-out
+    const Vec3<double> vt = Vec3<double>::Zero();
+    const auto a = scene ? warm.step(x, v, goal, vt, sc.scene) : warm.step(x, v, goal);
+    const auto b = scene ? cold.step(x, v, goal, vt, sc.scene) : cold.step(x, v, goal);
     CHECK(a.status == mpc3::Status::kOptimal && b.status == mpc3::Status::kOptimal);
     CHECK(a.keepout_rows == b.keepout_rows);
     worst = std::fmax(worst, (warm.plan().alpha - cold.plan().alpha).cwiseAbs().maxCoeff());
-    it_warm += a.iterations, it_cold += b.iterations;
+    if (a.keepout_rows > 0) it_warm += a.iterations, it_cold += b.iterations, ++with_rows;
     x += v * 0.5 + 0.125 * a.control;
     v += 0.5 * a.control;
   }
-  std::printf("warm vs cold: max |alpha difference| %.3g, iterations %ld vs %ld\n", worst,
-              it_warm, it_cold);
+  std::printf("warm vs cold: max |alpha difference| %.3g; %d steps with keep-out rows, active-set "
+              "changes %ld vs %ld\n", worst, with_rows, it_warm, it_cold);
   CHECK(worst < 1e-8);
-  CHECK(it_warm < it_cold);
+  CHECK(with_rows > 40);
+  CHECK(3 * it_warm < it_cold);
 }
 
 // Identical axes (Controller<..., K, true>): the keep-out rows' basis is stored once, and the
