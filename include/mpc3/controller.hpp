@@ -159,8 +159,7 @@ class Controller {
     // on bench_keepout's loop (a host replay) a step with rows took 14.6 active-set changes when
     // each solve started from the other's set, 3.9 this way. The last rows are named by
     // (obstacle, node) before ko_.rows is rewritten.
-    const Members last = ko_.final_set;
-    const bool from_last = s.warm && s.count == 0 && ko_.last_rows > 0 && last.count > 0;
+    const bool from_last = s.warm && s.count == 0 && ko_.last_rows > 0 && ko_.final_set.count > 0;
     int last_obstacle[K] = {}, last_node[K] = {};
     if (from_last) {
       s.count = ko_.free_set.count;  // (none: from the last set less its keep-out members)
@@ -173,7 +172,6 @@ class Controller {
                                p.alpha, p.slack, s.row, s.side, s.count);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
-    ko_.free_set.keep(qp_.solver(), r.status, qp_.first_coupled());
     ko_.last_rows = 0;
     KeepOutCandidate<Scalar>* added = ko_.rows;
     for (int pass = 0; pass < ko_.options.passes && r.status == Status::kOptimal; ++pass) {
@@ -182,6 +180,7 @@ class Controller {
       r.status = find_keepout_rows(p, scene, added, qp_.num_coupled(), wanted);
       r.keepout_dropped += wanted.overflow;
       if (r.status != Status::kOptimal || wanted.size == 0) break;
+      if (pass == 0) ko_.free_set.keep(qp_.solver(), r.status, qp_.first_coupled());  // still W0
       for (int i = 0; i < wanted.size; ++i) {
         const auto& c = wanted.items[i];
         // g . (gamma_k alpha + h v0 (tau_k + 1) + x0 - r_o) >= s_thr, alpha terms on the left
@@ -191,28 +190,15 @@ class Controller {
         added[qp_.num_coupled()] = c;
         if (!qp_.add_coupled(c.node, c.g, lo, ko_.options.softness)) ++r.keepout_dropped;
       }
-      if (pass == 0 && from_last) {  // the last set, its keep-out members where they have a row now
-        int n = 0;  // (s's seed is spent: its arrays hold this one)
-        for (int i = 0; i < last.count; ++i) {
-          int row = last.row[i];
-          if (row >= qp_.first_coupled()) {
-            const int j = row - qp_.first_coupled();
-            row = -1;
-            for (int jj = 0; jj < qp_.num_coupled(); ++jj)
-              if (added[jj].obstacle == last_obstacle[j] && added[jj].node == last_node[j])
-                row = qp_.first_coupled() + jj;
-            if (row < 0) continue;
-          }
-          s.row[n] = row, s.side[n] = last.side[i], ++n;
-        }
-        qp_.seed(s.row, s.side, n);
-      }
+      if (pass == 0 && from_last) seed_from_last(last_obstacle, last_node, s);
       r.status = qp_.solve(z, p.alpha, p.slack);
       r.iterations += qp_.solver().iterations();
     }
     r.keepout_rows = qp_.num_coupled();
-    ko_.final_set.keep(qp_.solver(), r.status, kMaxRows + K);
-    ko_.last_rows = r.keepout_rows;
+    if (r.keepout_rows > 0) {
+      ko_.final_set.keep(qp_.solver(), r.status, kMaxRows + K);
+      ko_.last_rows = r.keepout_rows;
+    }
     if (s.jump) keep_jump_start(r.status, position - target_position);
     finish(p.alpha, p.slack, position, velocity, target_position, z, r);
     return r;
@@ -443,6 +429,28 @@ class Controller {
       }
     }
     return Status::kOptimal;
+  }
+
+  // Seeds the first solve with this step's keep-out rows from the last step's final set: its
+  // keep-out members (the last rows at (last_obstacle, last_node)) where this step has a row for
+  // the same obstacle and node, the others left out. s's seed is spent: its arrays hold this one.
+  void seed_from_last(const int* last_obstacle, const int* last_node, Start& s) {
+    const Members& last = ko_.final_set;
+    const KeepOutCandidate<Scalar>* added = ko_.rows;
+    int n = 0;
+    for (int i = 0; i < last.count; ++i) {
+      int row = last.row[i];
+      if (row >= qp_.first_coupled()) {
+        const int j = row - qp_.first_coupled();
+        row = -1;
+        for (int k = 0; k < qp_.num_coupled(); ++k)
+          if (added[k].obstacle == last_obstacle[j] && added[k].node == last_node[j])
+            row = qp_.first_coupled() + k;
+        if (row < 0) continue;
+      }
+      s.row[n] = row, s.side[n] = last.side[i], ++n;
+    }
+    qp_.seed(s.row, s.side, n);
   }
 
   // A plan's positions at its nodes, gamma_k alpha + h v0 (tau_k + 1) + x0 (every plan of this
