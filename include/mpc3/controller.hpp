@@ -162,7 +162,7 @@ class Controller {
     const bool from_last = s.warm && s.count == 0 && ko_.last_rows > 0 && ko_.final_set.count > 0;
     int last_obstacle[K] = {}, last_node[K] = {};
     if (from_last) {
-      s.count = ko_.free_set.count;  // (none: from the last set less its keep-out members)
+      s.count = ko_.free_set.count;  // (0: the warm start, the last set less its keep-out rows)
       for (int i = 0; i < s.count; ++i)
         s.row[i] = ko_.free_set.row[i], s.side[i] = ko_.free_set.side[i];
       for (int j = 0; j < ko_.last_rows; ++j)
@@ -443,7 +443,7 @@ class Controller {
       if (row >= qp_.first_coupled()) {
         const int j = row - qp_.first_coupled();
         row = -1;
-        for (int k = 0; k < qp_.num_coupled(); ++k)
+        for (int k = 0; k < qp_.num_coupled() && row < 0; ++k)
           if (added[k].obstacle == last_obstacle[j] && added[k].node == last_node[j])
             row = qp_.first_coupled() + k;
         if (row < 0) continue;
