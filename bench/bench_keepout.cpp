@@ -2,7 +2,9 @@
 //  1. one scale-factor solve with gradients for two cubes (mpc3::scale_factor), side by side with
 //     libccd's GJK and MPR intersection tests (a yes/no answer only, no factor, no gradient) on
 //     the same pose pairs;
-//  2. a Controller<3,3> step with keep-out rows active (the obstacle on the straight path of
+//  2. warm ones, as the controller makes them: attitudes fixed, the chaser stepping along a path,
+//     the basis kept (bench_warm_scale_factor), beside GJK at the same points;
+//  3. a Controller<3,3> step with keep-out rows active (the obstacle on the straight path of
 //     test_keepout), against the same controller without keep-out replaying the same states.
 // Each figure is the median over many calls of per-call times from steady_clock, minimum over
 // repetitions; this machine is shared, so read ratios rather than absolute numbers.

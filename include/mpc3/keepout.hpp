@@ -12,7 +12,9 @@
 //
 // One step (Controller::step with a scene): solve without keep-out rows; evaluate s at the
 // positions of the plan at the Chebyshev nodes; for nodes with s < s_thr add the rows; re-solve.
-// Repeated up to `passes` times: the corrected plan can move other nodes into the region.
+// Repeated up to `passes` times: the corrected plan can move other nodes into the region. (After
+// a step with rows, the first solve and the first re-solve each start from the working set they
+// ended with on that step: Controller::step.)
 //
 // Where to linearise. Any point gives a conservative row; the gradient only depends on which
 // facet cone of the Minkowski difference the point lies in. At the violating node itself (the
