@@ -381,6 +381,7 @@ class Controller {
   Status find_keepout_rows(const Plan<N, Q, Scalar>& p, const KeepOutScene<Fc, Fo, Scalar>& scene,
                            const KeepOutCandidate<Scalar>* added, int num_added,
                            KeepOutShortlist<Scalar, K>& wanted) {
+    using Tol = ScaleFactorTolerances<Scalar>;
     const Vec3 now = p.x0.template head<3>();
     NodePositions at, prev_at;
     bool evaluated = false, prev_evaluated = false;
@@ -394,15 +395,30 @@ class Controller {
       // This obstacle's LPs share their matrix (the attitudes are the step's) and the factors of
       // their last basis: built at the first node that needs an LP.
       std::optional<detail::ScaleFactorPair<Fc, Fo, Scalar>> pair;
+      // And every gradient g they found bounds s from below at every relative position d,
+      // s(d) >= g . d (keepout.hpp; weak duality of the LP): a node that one of them puts above
+      // s_thr, by more than the LPs' rounding, needs no LP, and the answer is the one its LP
+      // would give (no row). Its warm basis is then left as it was, which changes no later LP's
+      // result (scale_factor's result is the same from any start).
+      Vec3 bounds[2 * kCoeffs];
+      int num_bounds = 0;
+      const auto found = [&](const Vec3& g) {
+        if (g.squaredNorm() > 0) bounds[num_bounds++] = g;
+      };
       for (int k = 0; k < kCoeffs; ++k) {
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
-        const Vec3 there = obstacle_at(scene, o, k);
+        const Vec3 there = obstacle_at(scene, o, k), d = at.col(k) - there;
         if (scene.obstacle_radii &&
-            (at.col(k) - there).norm() >=
-                ko_.options.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
+            d.norm() >= ko_.options.threshold * (scene.chaser_radius + scene.obstacle_radii[o]))
           continue;  // s >= s_thr without an LP (KeepOutScene::obstacle_radii)
+        bool above = false;
+        for (int i = 0; i < num_bounds && !above; ++i) {
+          const Scalar rounding = Tol::active * (1 + bounds[i].norm() * d.norm());
+          above = bounds[i].dot(d) >= ko_.options.threshold + rounding;
+        }
+        if (above) continue;  // s >= s_thr without an LP (an earlier LP's gradient)
         // s and ds/dr only: no contact-point search (scale_factor's contact_point); warm from
         // the basis this node had last time against this obstacle.
         // (scene.valid() checked the bodies and rotations once for the step.)
@@ -411,6 +427,7 @@ class Controller {
         const auto sf = pair->solve(at.col(k), there, ko_.options.lp_iterations, false,
                                     basis(ko_.node_bases, o, k));
         if (sf.status != Status::kOptimal) return Status::kNumericalFailure;
+        found(sf.ds_dr_chaser);
         if (!(sf.s < ko_.options.threshold)) continue;
         KeepOutCandidate<Scalar> c;
         c.s = sf.s, c.obstacle = o, c.node = k;
@@ -421,6 +438,7 @@ class Controller {
           if (!prev_evaluated) prev_at = node_positions(plan_), prev_evaluated = true;
           const auto sp = pair->solve(prev_at.col(k), there, ko_.options.lp_iterations, false,
                                       basis(ko_.previous_bases, o, k));
+          if (sp.status == Status::kOptimal) found(sp.ds_dr_chaser);
           if (sp.status == Status::kOptimal && sp.s > sf.s && sp.ds_dr_chaser.squaredNorm() > 0)
             for (int i = 0; i < 3; ++i) c.g[i] = sp.ds_dr_chaser(i);
         }

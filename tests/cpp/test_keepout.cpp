@@ -241,7 +241,10 @@ void rows_are_conservative() {
 
 // With one pass, each row's s is the scale factor at its node of the plan solved without
 // keep-out rows: the controller's own evaluation of the nodes' positions (node_positions) agrees
-// with Plan::position on a controller without keep-out, which solves the same QP.
+// with Plan::position on a controller without keep-out, which solves the same QP. And the rows
+// are exactly the nodes with s < s_thr there (capacity 4 holds them all): the nodes whose LP the
+// controller skips, because an earlier LP's gradient bounds s above s_thr, are the ones that
+// need no row.
 void rows_are_found_at_the_plans_nodes() {
   Scene<double> sc({0.3, 0.32, 0}, rot_z<double>(20), rot_z<double>(-10));
   C4 c;
@@ -253,24 +256,35 @@ void rows_are_found_at_the_plans_nodes() {
   c.set_keepout(ko);
   Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero();
   const Vec3<double> goal(0.6, 0.6, 0);
-  int rows_checked = 0;
+  int rows_checked = 0, nodes_checked = 0, nodes_wrong = 0;
   double worst = 0;
   for (int k = 0; k < 300; ++k) {
     const auto r = c.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
     CHECK(plain.step(x, v, goal).status == mpc3::Status::kOptimal);
     const auto& p = plain.plan();
+    bool has_row[C4::kCoeffs] = {};
     for (int i = 0; i < r.keepout_rows; ++i) {
       const auto& row = c.keepout_row(i);
       const double t = p.half_horizon * (mpc3::cheb::node(row.node, C4::kCoeffs) + 1);
       worst = std::fmax(worst, std::fabs(row.s - sc.s_at(p.position(t))));
+      has_row[row.node] = true;
       ++rows_checked;
+    }
+    for (int j = 0; j < C4::kCoeffs; ++j) {
+      const double s = sc.s_at(p.position(p.half_horizon * (mpc3::cheb::node(j, C4::kCoeffs) + 1)));
+      if (std::fabs(s - ko.threshold) < 1e-9) continue;  // on the threshold: either way
+      nodes_wrong += has_row[j] != (s < ko.threshold);
+      ++nodes_checked;
     }
     x += v * 0.5 + 0.125 * r.control;
     v += 0.5 * r.control;
   }
-  std::printf("rows checked %d: worst |s of the row - s at the plan's node| %.3g\n", rows_checked, worst);
+  std::printf("rows checked %d: worst |s of the row - s at the plan's node| %.3g; nodes checked "
+              "%d, %d with a row they should not have or without one they need\n", rows_checked,
+              worst, nodes_checked, nodes_wrong);
   CHECK(rows_checked > 20);
   CHECK(worst <= 1e-9);
+  CHECK(nodes_checked > 1000 && nodes_wrong == 0);
 }
 
 // Warm-started keep-out steps give the plans of cold ones, and cheaply: a step's two QPs (without
