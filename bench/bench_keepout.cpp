@@ -61,6 +61,21 @@ Mat3 random_rotation(std::mt19937_64& rng) {
   return mpc3::Pose<double>::from_quaternion(Vec3::Zero(), w / s, x / s, y / s, z / s).rotation;
 }
 
+// A pose within 1.5 of the origin in each coordinate, with a uniform random attitude.
+mpc3::Pose<double> random_pose(std::mt19937_64& rng, std::uniform_real_distribution<double>& u) {
+  return mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
+}
+
+// libccd on two cubes (cube_support, cube_center), with an iteration cap.
+ccd_t cube_ccd() {
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = ccd.support2 = cube_support;
+  ccd.center1 = ccd.center2 = cube_center;
+  ccd.max_iterations = 500;  // libccd's default is unbounded
+  return ccd;
+}
+
 void bench_scale_factor(int pairs, int reps) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -68,15 +83,11 @@ void bench_scale_factor(int pairs, int reps) {
   std::vector<mpc3::Pose<double>> pc(pairs), pt(pairs);
   int overlapping = 0;
   for (int i = 0; i < pairs; ++i) {
-    pc[i] = mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
-    pt[i] = mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
+    pc[i] = random_pose(rng, u);
+    pt[i] = random_pose(rng, u);
     overlapping += mpc3::scale_factor(chaser, pc[i], target, pt[i]).s < 1;
   }
-  ccd_t ccd;
-  CCD_INIT(&ccd);
-  ccd.support1 = ccd.support2 = cube_support;
-  ccd.center1 = ccd.center2 = cube_center;
-  ccd.max_iterations = 500;  // libccd's default is unbounded
+  ccd_t ccd = cube_ccd();
   std::vector<double> t_mpc3(pairs, 1e300), t_gjk(pairs, 1e300), t_mpr(pairs, 1e300);
   double sink = 0;
   int disagree = 0;
@@ -123,15 +134,11 @@ void bench_warm_scale_factor(int pairs, int reps) {
   std::vector<mpc3::Pose<double>> pc(pairs), pt(pairs);
   std::vector<Vec3> dir(pairs);
   for (int i = 0; i < pairs; ++i) {
-    pc[i] = mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
-    pt[i] = mpc3::Pose<double>(Vec3(u(rng), u(rng), u(rng)) * 1.5, random_rotation(rng));
+    pc[i] = random_pose(rng, u);
+    pt[i] = random_pose(rng, u);
     dir[i] = Vec3(u(rng), u(rng), u(rng)).normalized() * 0.002;
   }
-  ccd_t ccd;
-  CCD_INIT(&ccd);
-  ccd.support1 = ccd.support2 = cube_support;
-  ccd.center1 = ccd.center2 = cube_center;
-  ccd.max_iterations = 500;
+  ccd_t ccd = cube_ccd();
   std::vector<double> t_one(pairs, 1e300), t_pair(pairs, 1e300), t_gjk(pairs, 1e300);
   double sink = 0;
   int warm = 0, total = 0, differ = 0;

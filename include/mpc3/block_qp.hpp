@@ -60,12 +60,13 @@ S screening_gap(S gap0, S max_move) {
 
 // One block's rows all within their bounds at u, proven by their products, each side strictly
 // against its own bound: where the block's norm cannot show it (ActiveSetSolver::block_holds),
-// because u lies across the rows or the block's gap is its tightest row's less the largest shift.
-// A host replay of bench/m7's loop at a 100 s horizon: 56 of 400 steps answered without the
-// solver by the norms alone, 242 with this; at 10 s, 234 and 246. g: the block's rows (|G_r|^2 + s_r^2 = 1, s = soft),
-// the bounds as the solve forms them, lo_r + shift_r v0 .. hi_r + shift_r v0, u_b the block's
-// variables and u_s the slack's. |e . u| <= |G_r . u_b| + s_r |u_s|; the margin exceeds the
-// rounding of the products (|G_r| <= 1) and of the search's c + d - hi, as in block_holds.
+// because u lies across the rows or the block's gap is its tightest row's less the largest
+// shift. A host replay of bench/m7's loop at a 100 s horizon: 56 of 400 steps answered without
+// the solver by the norms alone, 242 with this; at 10 s, 234 and 246.
+// g: the block's rows (|G_r|^2 + s_r^2 = 1, s = soft); the bounds as the solve forms them,
+// lo_r + shift_r v0 .. hi_r + shift_r v0; u_b the block's variables and u_s the slack's.
+// |e . u| <= |G_r . u_b| + s_r |u_s|; the margin exceeds the rounding of the products
+// (|G_r| <= 1) and of the search's c + d - hi, as in block_holds.
 // Out of line: it runs only where the norm test fails.
 template <typename S, typename Block, typename Bounds>
 [[gnu::noinline]] bool rows_hold_by_products(const Block& g, const S* soft, const Bounds& lo,

@@ -134,7 +134,6 @@ class Controller {
                                alpha, slack, s.row, s.side, s.count);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
-    if constexpr (K > 0) ko_.last_rows = 0;  // the kept sets are a keep-out step's
     if (s.jump) keep_jump_start(r.status, position - target_position);
     finish(alpha, slack, position, velocity, target_position, z, r);
     return r;
@@ -158,21 +157,22 @@ class Controller {
     // had rows, each starts from the set the same QP ended with then (ko_), not from the other's:
     // on bench_keepout's loop (a host replay) a step with rows took 14.6 active-set changes when
     // each solve started from the other's set, 3.9 this way. The last rows are named by
-    // (obstacle, node) before ko_.rows is rewritten.
-    const bool from_last = s.warm && s.count == 0 && ko_.last_rows > 0 && ko_.final_set.count > 0;
+    // (obstacle, node) before ko_.rows is rewritten. (The QP still holds the last step's rows
+    // until solve_state; a step without a scene or a configure withdraws them.)
+    const int last_rows = qp_.num_coupled();
+    const bool from_last = s.warm && s.count == 0 && last_rows > 0 && ko_.final_set.count > 0;
     int last_obstacle[K] = {}, last_node[K] = {};
     if (from_last) {
       s.count = ko_.free_set.count;  // (0: the warm start, the last set less its keep-out rows)
       for (int i = 0; i < s.count; ++i)
         s.row[i] = ko_.free_set.row[i], s.side[i] = ko_.free_set.side[i];
-      for (int j = 0; j < ko_.last_rows; ++j)
+      for (int j = 0; j < last_rows; ++j)
         last_obstacle[j] = ko_.rows[j].obstacle, last_node[j] = ko_.rows[j].node;
     }
     r.status = qp_.solve_state(position, velocity, target_position, target_velocity, s.warm, z,
                                p.alpha, p.slack, s.row, s.side, s.count);
     if (r.status == Status::kInvalidData) return r;
     r.iterations = qp_.solver().iterations();
-    ko_.last_rows = 0;
     KeepOutCandidate<Scalar>* added = ko_.rows;
     for (int pass = 0; pass < ko_.options.passes && r.status == Status::kOptimal; ++pass) {
       KeepOutShortlist<Scalar, K> wanted;
@@ -195,10 +195,7 @@ class Controller {
       r.iterations += qp_.solver().iterations();
     }
     r.keepout_rows = qp_.num_coupled();
-    if (r.keepout_rows > 0) {
-      ko_.final_set.keep(qp_.solver(), r.status, kMaxRows + K);
-      ko_.last_rows = r.keepout_rows;
-    }
+    if (r.keepout_rows > 0) ko_.final_set.keep(qp_.solver(), r.status, kMaxRows + K);
     if (s.jump) keep_jump_start(r.status, position - target_position);
     finish(p.alpha, p.slack, position, velocity, target_position, z, r);
     return r;
@@ -238,7 +235,7 @@ class Controller {
   void reset() {
     qp_.solver().reset();
     jump_start_.count = 0;
-    if constexpr (K > 0) ko_.last_rows = 0;
+    if constexpr (K > 0) ko_.final_set.count = 0;
   }
 
   const Plan<N, Q, Scalar>& plan() const { return plan_; }
@@ -540,10 +537,9 @@ class Controller {
     // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the
     // previous plan's.
     ScaleFactorBasis node_bases[kWarmObstacles][kCoeffs], previous_bases[kWarmObstacles][kCoeffs];
-    // The working sets the last step's solves ended with, without keep-out rows and with them,
-    // and the number of rows it had (0, or a step without a scene since: start as usual).
+    // The working sets the last step with keep-out rows ended its solves with, without the rows
+    // and with them (used while the QP still holds those rows: step with a scene).
     Members free_set, final_set;
-    int last_rows = 0;
   };
   struct NoKeepOutState {};
   std::conditional_t<(K > 0), KeepOutState, NoKeepOutState> ko_;

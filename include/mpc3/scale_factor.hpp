@@ -144,7 +144,6 @@ class SmallLP {
   void prepare() {
     for (int j = 0; j < rows; ++j) tol_[j] = Tol::feasibility * (1 + std::fabs(h(j)));
   }
-  S slack(int j) const { return h(j) - g.row(j).dot(x); }
   S tol(int j) const { return tol_[j]; }  // after prepare()
 
   void set_working(const int* rows_in, int n) {
