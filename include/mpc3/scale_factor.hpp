@@ -22,8 +22,9 @@
 // long step), moves to the first blocking row (Harris two-pass ratio test), or, when stationary,
 // drops the most negative multiplier. After a zero-length step Bland's rule (lowest index) is
 // used until progress resumes, so degenerate vertices cannot cycle. A stationary point with fewer
-// than 4 working rows (an optimal face) is moved to a vertex of that face; the vertex is refined
-// once from its rows, and then checked (feasibility, multiplier signs, stationarity).
+// than 4 working rows (an optimal face) is moved to a vertex of that face; the vertex is then
+// computed afresh from its four rows alone, and checked (feasibility, multiplier signs,
+// stationarity).
 // Coordinates are shifted to r_c, so conditioning does not depend on where the pair is. Static
 // sizes, no heap (stack: about (Fc + Ft) * 100 bytes plus 1 kB).
 //
@@ -150,7 +151,6 @@ class SmallLP {
     for (int j = 0; j < rows; ++j) in_w_[j] = false;
     k = n;
     factored_ = 0;
-    basis_factored_ = false;
     for (int i = 0; i < n; ++i) w[i] = rows_in[i], in_w_[rows_in[i]] = true;
   }
 
@@ -222,16 +222,6 @@ class SmallLP {
     return factor();
   }
 
-  // One step of iterative refinement of the vertex from_basis found (g_w x = h_w): x += g_w^-1
-  // (h_w - g_w x), with from_basis's factors. The steps accumulate rounding, the vertex itself is
-  // determined by the rows.
-  void refine() {
-    if (!basis_factored_) return;
-    Vec4 r;
-    for (int i = 0; i < 4; ++i) r(i) = h(w[i]) - g.row(w[i]).dot(x.transpose());
-    x += lu_solve(r);
-  }
-
   // max_i |e_4 + sum lambda g_w|_i: how far the multipliers are from stationary for min s.
   S stationarity() const {
     Vec4 stat(0, 0, 0, 1);
@@ -248,48 +238,45 @@ class SmallLP {
     return true;
   }
 
-  // x and the multipliers from the basis rows_in (ascending) alone: the vertex g_w x = h_w and
-  // g_w' lambda = -e_4, by Gaussian elimination (exact on exact data, such as axis-aligned
-  // boxes). The factors, the multipliers and their checks depend on g alone, so those of the last
-  // basis factored are kept (until rows_changed()): a basis seen before costs the vertex's solve.
-  // True if the multipliers are dual feasible and stationary (within kStationary); whether the
-  // vertex is feasible is the caller's check, after refine().
+  // The scale-factor LP's right-hand sides are linear in the bodies' relative position r, h = H r:
+  // h_j = 0 for the rows before linear_from (the chaser's), h_j = g_j[0:3] . r for the others
+  // (the target's). set_offset(r) fills h, and from_basis finds the vertex as a map of r.
+  int linear_from = 0;
+  void set_offset(const Eigen::Matrix<S, 3, 1>& r) {
+    r_ = r;
+    for (int j = 0; j < linear_from; ++j) h(j) = 0;
+    for (int j = linear_from; j < rows; ++j) h(j) = g.row(j).template head<3>().dot(r);
+  }
+
+  // x and the multipliers from the basis rows_in (ascending) alone, for set_offset(r)'s h: the
+  // vertex g_w x = h_w and g_w' lambda = -e_4, by Gaussian elimination with partial pivoting
+  // (backward stable; exact on exact data, such as axis-aligned boxes). h_w = H_w r, so the vertex
+  // is x = K r with K = g_w^-1 H_w, and K, the factors, the multipliers and their checks depend
+  // on g alone: those of the last basis factored are kept (until rows_changed()), and a basis
+  // seen before costs the 4 x 3 product. True if the multipliers are dual feasible and
+  // stationary (within kStationary); whether the vertex is feasible is the caller's check. (The
+  // working rows' flags, which only solve() and to_vertex() read, after set_working, are left.)
   static constexpr S kStationary = 100 * Tol::feasibility;  // of |c| = 1
-  bool from_basis(const int* rows_in) {
-    for (int i = 0; i < 4; ++i)
-      if (rows_in[i] < 0 || rows_in[i] >= rows) return false;
-    set_working(rows_in, 4);
+  [[gnu::noinline]] bool from_basis(const int* rows_in) {
     bool kept = true;
-    for (int i = 0; i < 4; ++i) kept = kept && lu_rows_[i] == w[i];
-    if (!kept) {
-      for (int i = 0; i < 4; ++i) lu_.row(i) = g.row(w[i]);
-      lu_rows_[0] = -1;
-      if (!lu4()) return false;
-      const Vec4 lam = lu_solve_transpose(Vec4(0, 0, 0, -1));
-      lambda_max = 0, lambda_min = std::numeric_limits<S>::infinity();
-      for (int i = 0; i < 4; ++i) {
-        lambda[i] = lu_lambda_[i] = lam(i);
-        lambda_max = lambda[i] > lambda_max ? lambda[i] : lambda_max;
-        lambda_min = lambda[i] < lambda_min ? lambda[i] : lambda_min;
-      }
-      lu_dual_ = lambda_max > 0 && lambda_min >= -Tol::dual * lambda_max &&
-                 stationarity() <= kStationary;
-      for (int i = 0; i < 4; ++i) lu_rows_[i] = w[i];
-    } else {
-      for (int i = 0; i < 4; ++i) lambda[i] = lu_lambda_[i];
-    }
-    basis_factored_ = true;
-    Vec4 hw;
-    for (int i = 0; i < 4; ++i) hw(i) = h(w[i]);
-    x = lu_solve(hw);
+    for (int i = 0; i < 4; ++i) kept = kept && lu_rows_[i] == rows_in[i];
+    if (!kept)
+      for (int i = 0; i < 4; ++i)
+        if (rows_in[i] < 0 || rows_in[i] >= rows) return false;
+    for (int i = 0; i < 4; ++i) w[i] = rows_in[i];
+    k = 4;
+    factored_ = 0;
+    if (!kept && !factor_basis()) return false;
+    for (int i = 0; i < 4; ++i) lambda[i] = lu_lambda_[i];
+    x = vertex_map_ * r_;
     return lu_dual_;
   }
   S lambda_max = 0, lambda_min = 0;  // of lambda, after from_basis
 
-  // After from_basis and refine(): whether every row holds at x (within 10 feasibility
-  // tolerances) and, if so, the rows active there (within Tol::active), ascending.
+  // After from_basis: whether every row holds at x (within 10 feasibility tolerances) and, if
+  // so, the rows active there (within Tol::active), ascending.
   template <int A>
-  bool vertex_feasible(int (&act)[A], int& na) const {
+  [[gnu::noinline]] bool vertex_feasible(int (&act)[A], int& na) const {
     const Eigen::Matrix<S, M, 1> slack = h - g * x;  // all M rows in one product, the rest unread
     na = 0;
     for (int j = 0; j < rows; ++j) {
@@ -303,9 +290,32 @@ class SmallLP {
  private:
   using Mat4 = Eigen::Matrix<S, 4, 4, Eigen::RowMajor>;
 
+  // from_basis's work for a basis not kept: the factors, the multipliers and their checks, and
+  // the vertex's map K. Out of line: inlined at both of solve()'s from_basis calls it added
+  // 2.7 KB to the Teensy image.
+  [[gnu::noinline]] bool factor_basis() {
+    for (int i = 0; i < 4; ++i) lu_.row(i) = g.row(w[i]);
+    lu_rows_[0] = -1;
+    if (!lu4()) return false;
+    const Vec4 lam = lu_solve_transpose(Vec4(0, 0, 0, -1));
+    lambda_max = 0, lambda_min = std::numeric_limits<S>::infinity();
+    for (int i = 0; i < 4; ++i) {
+      lambda[i] = lu_lambda_[i] = lam(i);
+      lambda_max = lambda[i] > lambda_max ? lambda[i] : lambda_max;
+      lambda_min = lambda[i] < lambda_min ? lambda[i] : lambda_min;
+    }
+    lu_dual_ = lambda_max > 0 && lambda_min >= -Tol::dual * lambda_max && stationarity() <= kStationary;
+    Rhs3 hw;  // h_w = hw r
+    for (int i = 0; i < 4; ++i)
+      hw.row(i) = g.row(w[i]).template head<3>() * S(w[i] < linear_from ? 0 : 1);
+    vertex_map_ = lu_solve(hw);
+    for (int i = 0; i < 4; ++i) lu_rows_[i] = w[i];
+    return true;
+  }
+
   // The basis matrix g_w (in lu_) factored in place as P g_w = L U by Gaussian elimination with
   // partial pivoting (L unit lower, row i of the factors is row perm_[i] of g_w); false if it is
-  // (nearly) singular. One factorisation serves the vertex, the multipliers and refine().
+  // (nearly) singular. One factorisation serves the vertex's map and the multipliers.
   bool lu4() {
     const S scale = lu_.cwiseAbs().maxCoeff();
     for (int i = 0; i < 4; ++i) perm_[i] = i;
@@ -323,16 +333,17 @@ class SmallLP {
     }
     return true;
   }
-  // g_w^-1 b: L y = P b, U x = y.
-  Vec4 lu_solve(const Vec4& b) const {
-    Vec4 y;
+  // g_w^-1 b for three right-hand sides: L y = P b, U x = y.
+  using Rhs3 = Eigen::Matrix<S, 4, 3, Eigen::RowMajor>;
+  Rhs3 lu_solve(const Rhs3& b) const {
+    Rhs3 y;
     for (int i = 0; i < 4; ++i) {
-      y(i) = b(perm_[i]);
-      for (int j = 0; j < i; ++j) y(i) -= lu_(i, j) * y(j);
+      y.row(i) = b.row(perm_[i]);
+      for (int j = 0; j < i; ++j) y.row(i) -= lu_(i, j) * y.row(j);
     }
     for (int i = 3; i >= 0; --i) {
-      for (int j = i + 1; j < 4; ++j) y(i) -= lu_(i, j) * y(j);
-      y(i) /= lu_(i, i);
+      for (int j = i + 1; j < 4; ++j) y.row(i) -= lu_(i, j) * y.row(j);
+      y.row(i) /= lu_(i, i);
     }
     return y;
   }
@@ -425,7 +436,8 @@ class SmallLP {
   int lu_rows_[4] = {-1, -1, -1, -1};
   S lu_lambda_[4] = {0, 0, 0, 0};  // that basis's multipliers for min s,
   bool lu_dual_ = false;           // and whether they are dual feasible and stationary
-  bool basis_factored_ = false;    // the working rows are lu_rows_
+  Eigen::Matrix<S, 4, 3> vertex_map_ = Eigen::Matrix<S, 4, 3>::Zero();  // K: the vertex is K r
+  Eigen::Matrix<S, 3, 1> r_ = Eigen::Matrix<S, 3, 1>::Zero();  // set_offset's
 };
 
 }  // namespace detail
@@ -461,6 +473,7 @@ class ScaleFactorPair {
     lp_.g.template block<Ft, 3>(nc, 0) = target.normals() * rotation_t.transpose();
     for (int j = 0; j < nc; ++j) lp_.g(j, 3) = -chaser.offsets()(j);
     for (int j = 0; j < nt; ++j) lp_.g(nc + j, 3) = -target.offsets()(j);
+    lp_.linear_from = nc;  // h_j = 0 for the chaser's rows, the target's rows times r for its own
     lp_.rows_changed();
   }
 
@@ -494,18 +507,13 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
   SmallLP<M, S>& lp = lp_;
   lp.rows = nc + nt;
   lp.iterations = 0;
-  for (int j = 0; j < nc; ++j) lp.h(j) = 0;
-  for (int j = 0; j < nt; ++j) lp.h(nc + j) = lp.g.row(nc + j).template head<3>().dot(rel);
+  lp.set_offset(rel);
 
-  // Feasible start p = r_c (0 here): the target's rows need s >= -h_j / b_j.
-  S s0 = 0;
-  int j0 = -1;
-  for (int j = 0; j < nt; ++j) {
-    const S v = -lp.h(nc + j) / bt(j);
-    if (v > s0) s0 = v, j0 = nc + j;
-  }
+  // r_c = r_t: the target's gauge vanishes only at its origin, so some h_j < 0 unless it is there.
+  bool coincident = true;
+  for (int j = 0; j < nt; ++j) coincident = coincident && !(lp.h(nc + j) < 0);
   if (basis) *basis = ScaleFactorBasis();  // until this call succeeds
-  if (j0 < 0) {  // r_c = r_t (the target's gauge vanishes only at its origin)
+  if (coincident) {
     res.status = Status::kOptimal;
     res.s = 0;
     res.witness = position_c;
@@ -513,11 +521,10 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
     return res;
   }
 
-  // The residual check of the vertex from_basis found (refined): the multipliers' signs and
-  // stationarity (from_basis), s* > 0, primal feasibility; with it, the rows active at the vertex.
+  // The residual check of the vertex from_basis found: the multipliers' signs and stationarity
+  // (from_basis), s* > 0, primal feasibility; with it, the rows active at the vertex.
   int act[M], na = 0;
   const auto vertex_checks = [&]() {
-    lp.refine();
     const S sstar = lp.x(3);
     return std::isfinite(sstar) && sstar > 0 && lp.vertex_feasible(act, na);
   };
@@ -527,6 +534,14 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
   if (warm.valid() && lp.from_basis(warm.rows) && vertex_checks()) {
     for (int i = 0; i < 4; ++i) optimal[i] = warm.rows[i];
   } else {
+    // Feasible start p = r_c (0 here): the target's rows need s >= -h_j / b_j.
+    S s0 = 0;
+    int j0 = -1;
+    for (int j = 0; j < nt; ++j) {
+      if (!(lp.h(nc + j) < 0)) continue;
+      const S v = -lp.h(nc + j) / bt(j);
+      if (j0 < 0 || v > s0) s0 = v, j0 = nc + j;
+    }
     lp.prepare();
     lp.x << 0, 0, 0, s0;
     lp.set_working(&j0, 1);
@@ -559,10 +574,10 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
   }
   const Vec4 xs = lp.x;
   const S sstar = xs(3);
-  S z[M];
-  for (int j = 0; j < M; ++j) z[j] = 0;
-  for (int i = 0; i < 4; ++i) z[lp.w[i]] = lp.lambda[i];
-  const int* support = optimal;  // the rows where z may be nonzero
+  // z on its support, the rows where it may be nonzero (0 elsewhere): z[support[i]] = zs[i]
+  S zs[kMaxEnumeratedActive];  // (8 >= 4)
+  for (int i = 0; i < 4; ++i) zs[i] = lp.lambda[i];  // lp.w is optimal
+  const int* support = optimal;
   int support_size = 4;
 
   // Non-unique dual: average the distinct optimal basic duals at this vertex.
@@ -607,9 +622,9 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
             }
           }
     if (nd > 0) {
-      for (int j = 0; j < M; ++j) z[j] = 0;
+      for (int i = 0; i < na; ++i) zs[i] = 0;
       for (int q = 0; q < nd; ++q)
-        for (int i = 0; i < na; ++i) z[act[i]] += duals[q][i] / S(nd);
+        for (int i = 0; i < na; ++i) zs[i] += duals[q][i] / S(nd);
       support = act, support_size = na;
       if (nd > 1) res.flags |= kScaleDualSet;
     }
@@ -619,8 +634,8 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
   Vec3 azc = Vec3::Zero(), azt = Vec3::Zero();
   for (int i = 0; i < support_size; ++i) {
     const int j = support[i];
-    if (j < nc) azc += z[j] * Ac.row(j).transpose();
-    else azt += z[j] * At.row(j - nc).transpose();
+    if (j < nc) azc += zs[i] * Ac.row(j).transpose();
+    else azt += zs[i] * At.row(j - nc).transpose();
   }
   const Vec3 grad = (Rt_ * azt - Rc_ * azc) / S(2);  // ds/dr_c = -R_c A_c' z_c = R_t A_t' z_t
 
@@ -675,8 +690,11 @@ ScaleFactorResult<Fc, Ft, Scalar> ScaleFactorPair<Fc, Ft, Scalar>::solve(
   res.status = Status::kOptimal;
   res.s = sstar;
   res.witness = position_c + p;
-  for (int j = 0; j < nc; ++j) res.z_chaser(j) = z[j];
-  for (int j = 0; j < nt; ++j) res.z_target(j) = z[nc + j];
+  for (int i = 0; i < support_size; ++i) {
+    const int j = support[i];
+    if (j < nc) res.z_chaser(j) = zs[i];
+    else res.z_target(j - nc) = zs[i];
+  }
   res.ds_dr_chaser = grad;
   res.ds_dr_target = -grad;
   const Vec3 yc = Rc_.transpose() * p;
