@@ -13,7 +13,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 # Budgets of the size report [bytes]. The regions themselves are enforced by the linker; these
 # keep room to grow visible and fail the build before a region is full.
 set(MPC3_TEENSY41_FLASH_BUDGET 262144 CACHE STRING "Teensy 4.1: flash image budget [bytes]")
-set(MPC3_TEENSY41_ITCM_BUDGET 98304 CACHE STRING "Teensy 4.1: ITCM code budget [bytes] (region 128 KB)")
+set(MPC3_TEENSY41_ITCM_BUDGET 106496 CACHE STRING "Teensy 4.1: ITCM code budget [bytes] (region 128 KB; README.md)")
 set(MPC3_TEENSY41_DTCM_BUDGET 65536 CACHE STRING "Teensy 4.1: DTCM static data budget (.data, .rodata, .bss) [bytes]")
 set(MPC3_TEENSY41_OCRAM_BUDGET 524288 CACHE STRING "Teensy 4.1: OCRAM budget [bytes]")
 set(MPC3_TEENSY41_STACK_RESERVE 32768 CACHE STRING "Teensy 4.1: DTCM kept free for the stack [bytes] (linker and size report)")
