@@ -383,8 +383,10 @@ MPC3_API mpc3_status mpc3_controller_step_keepout(mpc3_controller *controller,
 /* The info of the controller's last step (either kind; zeros before the first step). */
 MPC3_API mpc3_status mpc3_controller_step_info(const mpc3_controller *controller,
                                                mpc3_step_info *info_out);
-/* Keep-out row i < keepout_rows of the last step: its obstacle, node (0..n), s at that node
- * before the re-solve, and gradient g (3). Any output may be NULL. */
+/* Keep-out row i < keepout_rows of the last step: its obstacle, node (0..n, or n + 1: the
+ * position a hold of the applied control reaches at t0 + control_period, which replaces the
+ * nodes within the first period under MPC3_POINTS_FLOWN with the sample-mean control), s at
+ * that point before the re-solve, and gradient g (3). Any output may be NULL. */
 MPC3_API mpc3_status mpc3_controller_keepout_row(const mpc3_controller *controller, int i,
                                                  int *obstacle, int *node, double *s,
                                                  double *gradient);

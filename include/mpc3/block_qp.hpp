@@ -250,7 +250,8 @@ class BlockQp {
   static constexpr int kBlockRows = RB * Q;
   static constexpr int kRows = RB * Q + 1 + K;  // with the slack row
   using RowMatrix = Eigen::Matrix<double, RB, NB, kRowMajor<NB>>;
-  using Basis = Eigen::Matrix<double, NB, NB, Eigen::RowMajor>;
+  static constexpr int kBasisRows = NB + 1;  // the coupled rows' points (controller: nodes, sample)
+  using Basis = Eigen::Matrix<double, kBasisRows, NB, Eigen::RowMajor>;
   using Coeffs = Eigen::Matrix<S, NB, 1>;
 
   // True if H_a is numerically positive definite (checked before anything is changed).
@@ -260,9 +261,10 @@ class BlockQp {
   }
 
   // Stores axis a. Call only after axis_ok(p). C, the rows acting on alpha_a, is the same for
-  // every axis (as both transcriptions make it). With coupled rows, basis (NB rows acting on
-  // alpha_a) is the basis of those rows for axes 0..2. Identical: call it for every axis with the
-  // same p (the caller checks); the axes share one stored copy.
+  // every axis (as both transcriptions make it). With coupled rows, basis (NB + 1 rows acting on
+  // alpha_a: the points a coupled row can be at, add_coupled's k) is their basis for axes 0..2.
+  // Identical: call it for every axis with the same p (the caller checks); the axes share one
+  // stored copy.
   void set_axis(int a, const Axis& p, const RowMatrix& C, double rho, const Basis* basis = nullptr) {
     const int sa = Rows::stored(a);
     c_ = C.template cast<S>();
@@ -305,7 +307,7 @@ class BlockQp {
     if constexpr (K > 0) {
       if (a < 3 && basis) {  // rows b_k L^-T: the basis in the transformed variable
         Basis w = *basis;
-        for (int k = 0; k < NB; ++k) {
+        for (int k = 0; k < kBasisRows; ++k) {
           Eigen::Matrix<double, NB, 1> c = w.row(k).transpose();
           lower_solve(l.data(), NB, NB, c.data());
           w.row(k) = c.transpose();
@@ -536,7 +538,7 @@ class BlockQp {
   S b_lo_[kRows], b_hi_[kRows];  // the bounds of w (scaled with z)
   S limit_[kRows];  // each row's size for its tolerance: |limit| normalised like its bounds
                     // (not v_max - v0), a coupled row's |bound|
-  Eigen::Matrix<S, (K > 0 ? NB : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 && !Identical ? 3 : 1];
+  Eigen::Matrix<S, (K > 0 ? kBasisRows : 1), (K > 0 ? NB : 1), kRowMajor<(K > 0 ? NB : 1)>> basis_[K > 0 && !Identical ? 3 : 1];
   S coupled_lo_[Rows::kStore];
   S sqrt_rho_ = 1;
   S slack_linear_ = 0;  // mu / sqrt(rho): the exact penalty in w_s

@@ -70,6 +70,8 @@ class Controller {
   // Obstacles whose scale-factor LPs start warm from their last basis (the rest start cold): as
   // many as K rows serve at one row per node.
   static constexpr int kWarmObstacles = K > 0 ? (K + N) / (N + 1) : 1;
+  // Where keep-out rows can be: the kCoeffs nodes, and the sample point (KeepOutState).
+  static constexpr int kPoints = kCoeffs + 1;
   using Axes = Eigen::Matrix<Scalar, Q, 1>;
   using Opts = Options<Q, Scalar>;
   using Result = StepResult<Scalar, Q>;
@@ -86,15 +88,31 @@ class Controller {
     const auto rows = transcribe(o, axes);
     for (int a = 0; a < Q; ++a)
       if (!Qp::axis_ok(axes[a])) return Status::kInvalidData;
-    const typename Transcription::Ops ops;  // positions at the nodes: the keep-out rows' basis
-    for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &ops.gamma);
-    qp_.set_slack_penalty(double(o.slack_linear_weight));
-    if constexpr (K > 0)
-      ko_.nodes << ops.gamma.template cast<Scalar>(), (ops.nodes.array() + 1).template cast<Scalar>();
+    const typename Transcription::Ops ops;
     const double h = double(o.horizon) / 2, ts = double(o.control_period);
+    const Eigen::Matrix<double, 1, kCoeffs> beta_s = ops.beta_at(ts / h - 1);  // at t0 + Ts
+    // The keep-out rows' points on alpha: the positions at the nodes, then (sample_point) where
+    // a hold of the sample-mean control flies to by t0 + Ts, x0 + v0 Ts + Ts (v(t0 + Ts) - v0) / 2.
+    const bool sample_point = o.constraint_points == ConstraintPoints::kFlown && o.sample_mean();
+    typename Qp::Basis points = Qp::Basis::Zero();
+    points.template topRows<kCoeffs>() = ops.gamma;
+    if (sample_point) points.row(kCoeffs) = ts / (2 * h) * beta_s;
+    for (int a = 0; a < Q; ++a) qp_.set_axis(a, axes[a], rows, double(o.slack_weight), &points);
+    qp_.set_slack_penalty(double(o.slack_linear_weight));
+    if constexpr (K > 0) {
+      ko_.nodes.template leftCols<kCoeffs>() = points.template cast<Scalar>();
+      ko_.nodes.template topRightCorner<kCoeffs, 1>() = (ops.nodes.array() + 1).template cast<Scalar>();
+      ko_.nodes(kCoeffs, kCoeffs) = Scalar(ts / h);
+      ko_.sample_point = sample_point;
+      ko_.sample_from = 0;  // the first node after t0 + Ts (nodes descend), or the last node
+      for (int k = 0; k < kCoeffs; ++k) {  // (Transcription::node_within_first_period's test)
+        ko_.within_first_period[k] = sample_point && h * (ops.nodes(k) + 1) < ts;
+        if (!ko_.within_first_period[k]) ko_.sample_from = k;
+      }
+      ko_.sample_weight = Scalar(ts / (h * (ops.nodes(ko_.sample_from) + 1)));
+    }
     const Eigen::Matrix<double, 1, kCoeffs> applied =
-        o.sample_mean() ? (ops.beta_at(2 * ts / double(o.horizon) - 1) / (h * ts)).eval()
-                        : (ops.T_start / (h * h)).eval();
+        o.sample_mean() ? (beta_s / (h * ts)).eval() : (ops.T_start / (h * h)).eval();
     applied_ = applied.template cast<Scalar>();
     qp_.solver().set_max_iterations(o.max_iterations);
     reset();
@@ -397,12 +415,16 @@ class Controller {
       // s_thr, by more than the LPs' rounding, needs no LP, and the answer is the one its LP
       // would give (no row). Its warm basis is then left as it was, which changes no later LP's
       // result (scale_factor's result is the same from any start).
-      Vec3 bounds[2 * kCoeffs];
+      Vec3 bounds[2 * kPoints];
       int num_bounds = 0;
       const auto found = [&](const Vec3& g) {
         if (g.squaredNorm() > 0) bounds[num_bounds++] = g;
       };
-      for (int k = 0; k < kCoeffs; ++k) {
+      // With the sample point, a node within the first period gets no row: the hold's position at
+      // t0 + Ts takes its place (ConstraintPoints::kFlown).
+      const bool sample = ko_.sample_point;
+      for (int k = 0; k < kPoints; ++k) {
+        if (k < kCoeffs ? sample && ko_.within_first_period[k] : !sample) continue;
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
@@ -470,25 +492,31 @@ class Controller {
 
   // A plan's positions at its nodes, gamma_k alpha + h v0 (tau_k + 1) + x0 (every plan of this
   // configuration has the same horizon, so the same nodes).
-  using NodePositions = Eigen::Matrix<Scalar, 3, kCoeffs>;
+  using NodePositions = Eigen::Matrix<Scalar, 3, kPoints>;
   NodePositions node_positions(const Plan<N, Q, Scalar>& p) const {
     NodePositions at = (ko_.nodes.template leftCols<kCoeffs>() * p.alpha.template leftCols<3>()).transpose();
-    for (int k = 0; k < kCoeffs; ++k)
+    for (int k = 0; k < kPoints; ++k)
       at.col(k) += p.half_horizon * ko_.nodes(k, kCoeffs) * p.v0.template head<3>() + p.x0.template head<3>();
     return at;
   }
 
   // The warm-start basis of the LP of obstacle o at node k (null beyond the kept obstacles).
-  using Bases = ScaleFactorBasis[kWarmObstacles][kCoeffs];
+  using Bases = ScaleFactorBasis[kWarmObstacles][kPoints];
   static ScaleFactorBasis* basis(Bases& bases, int o, int k) {
     return o < kWarmObstacles ? &bases[o][k] : nullptr;
   }
 
-  // Where obstacle o is at node k: on its path if the scene has paths, else at its pose.
+  // Where obstacle o is at point k: on its path if the scene has paths, else at its pose. The
+  // path has the nodes only; at the sample point (k = kCoeffs, t0 + Ts) it is interpolated
+  // linearly in time between the pose (now) and the path's first node after t0 + Ts (configure),
+  // so that a path that stays at the pose is the static obstacle to the bit.
   template <int Fc, int Fo>
-  static Vec3 obstacle_at(const KeepOutScene<Fc, Fo, Scalar>& scene, int o, int k) {
-    if (!scene.obstacle_paths) return scene.obstacle_poses[o].position;
-    return Eigen::Map<const Vec3>(scene.obstacle_paths + 3 * (o * kCoeffs + k));
+  Vec3 obstacle_at(const KeepOutScene<Fc, Fo, Scalar>& scene, int o, int k) const {
+    const Vec3& now = scene.obstacle_poses[o].position;
+    if (!scene.obstacle_paths) return now;
+    if (k < kCoeffs) return Eigen::Map<const Vec3>(scene.obstacle_paths + 3 * (o * kCoeffs + k));
+    const Vec3 next = Eigen::Map<const Vec3>(scene.obstacle_paths + 3 * (o * kCoeffs + ko_.sample_from));
+    return now + ko_.sample_weight * (next - now);
   }
 
   // The transcribed axes and the shared row matrix for options o (configure, plan_cost, assemble).
@@ -531,12 +559,20 @@ class Controller {
   // What keep-out rows need between steps; nothing without them (K = 0: 208 B less at <3,3>).
   struct KeepOutState {
     KeepOutOptions<Scalar> options;
-    // Row k: gamma(tau_k), the position at node k from alpha, then tau_k + 1.
-    Eigen::Matrix<Scalar, kCoeffs, kCoeffs + 1, Eigen::RowMajor> nodes;
+    // Row k < kCoeffs: gamma(tau_k), the position at node k from alpha, then tau_k + 1; row
+    // kCoeffs the same for the sample point (configure).
+    Eigen::Matrix<Scalar, kPoints, kCoeffs + 1, Eigen::RowMajor> nodes;
+    // With a sample-mean control under ConstraintPoints::kFlown the rows are at the nodes beyond
+    // the first period and at the sample point (find_keepout_rows); an obstacle's path is
+    // interpolated there from its pose towards node sample_from, by sample_weight (obstacle_at).
+    bool sample_point = false;
+    bool within_first_period[kCoeffs] = {};
+    int sample_from = 0;
+    Scalar sample_weight = 0;
     KeepOutCandidate<Scalar> rows[K > 0 ? K : 1];  // the last step's rows
     // Warm starts of the scale-factor LPs, per obstacle and node, at the plan's nodes and at the
     // previous plan's.
-    ScaleFactorBasis node_bases[kWarmObstacles][kCoeffs], previous_bases[kWarmObstacles][kCoeffs];
+    ScaleFactorBasis node_bases[kWarmObstacles][kPoints], previous_bases[kWarmObstacles][kPoints];
     // The working sets the last step with keep-out rows ended its solves with, without the rows
     // and with them (used while the QP still holds those rows: step with a scene).
     Members free_set, final_set;

@@ -16,6 +16,15 @@
 // a step with rows, the first solve and the first re-solve each start from the working set they
 // ended with on that step: Controller::step.)
 //
+// Where the rows are. At the nodes, and with a sample-mean control under ConstraintPoints::kFlown
+// (a control period, the defaults otherwise) not at the nodes within the first period (t0, t0 +
+// Ts) but at the sample point instead: x0 + v0 Ts + Ts (v(t0 + Ts) - v0) / 2, where the hold of
+// the applied control flies to (exact, linear in alpha). A node 0.38 s ahead of a 0.5 s period
+// is a point the hold never flies through, and a row there pinned the plan to it: gliding along
+// a face at s_thr the applied control took turns from step to step (test_keepout's
+// sample_point_rows_are_where_the_hold_flies). An obstacle on a path is placed at the sample
+// point by interpolating linearly in time from its pose to the path's first node after t0 + Ts.
+//
 // Where to linearise. Any point gives a conservative row; the gradient only depends on which
 // facet cone of the Minkowski difference the point lies in. At the violating node itself (the
 // paper's reading; from_previous_plan = false) a node deep inside takes the facet it crossed to,
@@ -101,7 +110,8 @@ struct KeepOutScene {
   }
 };
 
-// A node of the plan that wants a keep-out row: s at that node and g = ds/dr_c there.
+// A point of the plan that wants a keep-out row: s there and g = ds/dr_c there. node < N + 1: a
+// node; node = N + 1: the sample point (where the hold reaches at t0 + Ts; see above).
 template <typename Scalar>
 struct KeepOutCandidate {
   Scalar s = 0;

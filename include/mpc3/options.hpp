@@ -24,7 +24,9 @@ enum class ConstraintPoints : int {
   kFlown = 2,          // as kNodesAndStart, but with a sample-mean control no velocity limit
                        // at the nodes within the first control period (t0, t0 + Ts): a hold of
                        // the mean flies a velocity linear from v0 to v(t0 + Ts) there, which the
-                       // row at t0 + Ts bounds, never the plan's
+                       // row at t0 + Ts bounds, never the plan's. Keep-out rows likewise: none at
+                       // those nodes, one at the position the hold reaches at t0 + Ts instead
+                       // (KeepOutCandidate::node = N + 1)
 };
 // The control a step returns, to be held by a zero-order hold for the control period Ts.
 enum class AppliedControl : int {

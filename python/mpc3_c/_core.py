@@ -671,8 +671,11 @@ class Controller(_Mpc):
         self._keepout_io = None  # rebuilt for this count on the next keep-out step
 
     def keepout_rows(self) -> List[Dict[str, Any]]:
-        """The keep-out rows of the last step: obstacle index, node (0..n), s at that node before
-        the re-solve, and the gradient g (3,) of the row ``g . (r(tau_node) - r_o) >= s_thr``."""
+        """The keep-out rows of the last step: obstacle index, node (0..n, or n + 1: the position
+        a hold of the applied control reaches at t0 + control_period, which replaces the nodes
+        within the first period with ``constraint_points='flown'`` and the sample-mean control),
+        s there before the re-solve, and the gradient g (3,) of the row
+        ``g . (r(tau_node) - r_o) >= s_thr``."""
         ffi, lib = _ffi.load()
         handle = self._h()
         rows = []

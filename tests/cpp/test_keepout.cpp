@@ -287,6 +287,63 @@ void rows_are_found_at_the_plans_nodes() {
   CHECK(nodes_checked > 1000 && nodes_wrong == 0);
 }
 
+// With a control period and the sample-mean control (ConstraintPoints::kFlown, the defaults)
+// the rows are at the nodes beyond the first period and at the sample point: where the hold of
+// the applied control flies to by t0 + Ts. Gliding along the obstacle's face at s_thr (the loop
+// of bench_keepout, with Ts = 0.5 s), a row at the node 0.38 s ahead had pinned the plan there,
+// a point the hold never flies through: the applied control took turns from step to step, the
+// turns growing for a dozen steps until the working set changed (here: u_y's total variation
+// over the steps with rows 0.153, 101 active-set changes, min s 1.483; now 0.092, 75 and 1.488).
+// Each sample-point row holds, exactly and conservatively, at the position the hold reaches.
+void sample_point_rows_are_where_the_hold_flies() {
+  using C8 = mpc3::Controller<3, 3, double, 8>;
+  const Scene<double> sc(Vec3<double>(0.3, 0.32, 0), Mat3<double>::Identity(), Mat3<double>::Identity());
+  C8 c;
+  auto o = docking_options<C8>();
+  const double ts = 0.5;
+  o.control_period = ts;
+  CHECK(c.configure(o) == mpc3::Status::kOptimal);
+  const auto ko = enabled();
+  CHECK(c.set_keepout(ko) == mpc3::Status::kOptimal);
+  Vec3<double> x = Vec3<double>::Zero(), v = Vec3<double>::Zero(), last = Vec3<double>::Zero();
+  const Vec3<double> goal(0.6, 0.6, 0);
+  int sample_rows = 0, early_rows = 0, changes = 0, failures = 0;
+  double worst_row = 0, worst_conservative = 0, variation = 0, min_s = 1e300;
+  for (int k = 0; k < 400; ++k) {
+    const auto r = c.step(x, v, goal, Vec3<double>::Zero(), sc.scene);
+    if (r.status != mpc3::Status::kOptimal) ++failures;
+    const Vec3<double> x1 = x + v * ts + 0.5 * r.control * ts * ts;  // the hold's position at t0 + Ts
+    for (int i = 0; i < r.keepout_rows; ++i) {
+      const auto& row = c.keepout_row(i);
+      if (row.node < C8::kCoeffs) {
+        early_rows += c.plan().half_horizon * (mpc3::cheb::node(row.node, C8::kCoeffs) + 1) < ts;
+        continue;
+      }
+      const Vec3<double> g(row.g[0], row.g[1], row.g[2]), d = x1 - sc.obstacle_pose.position;
+      worst_row = std::fmin(worst_row, g.dot(d) - (ko.threshold - ko.softness * c.plan().slack));
+      worst_conservative = std::fmin(worst_conservative, sc.s_at(x1) - g.dot(d));
+      ++sample_rows;
+    }
+    if (r.keepout_rows > 0) variation += std::fabs(r.control(1) - last(1)), changes += r.iterations;
+    last = r.control;
+    for (int j = 0; j < 20; ++j) {
+      const double tj = ts * j / 20;
+      min_s = std::fmin(min_s, sc.s_at(x + v * tj + 0.5 * r.control * tj * tj));
+    }
+    x = x1;
+    v += ts * r.control;
+  }
+  std::printf("sample point: %d rows there (worst residual %.2e, worst s - g.d %.2e), %d at nodes "
+              "within the first period; with rows the applied u_y varied by %.4f in total, %d "
+              "active-set changes; min s %.4f, final error %.1e m\n", sample_rows, worst_row,
+              worst_conservative, early_rows, variation, changes, min_s, (x - goal).norm());
+  CHECK(failures == 0);
+  CHECK(sample_rows > 20 && early_rows == 0);
+  CHECK(worst_row >= -1e-9 && worst_conservative >= -1e-9);
+  CHECK(variation < 0.12 && changes < 90);
+  CHECK(min_s >= 1.45 && (x - goal).norm() < 1e-3);
+}
+
 // Warm-started keep-out steps give the plans of cold ones, and cheaply: a step's two QPs (without
 // its keep-out rows, then with them) each start from the set the same QP ended with on the last
 // step, so a step with rows needs a few active-set changes, not the 15 of starting each QP from
@@ -555,6 +612,7 @@ int main() {
   two_obstacles();
   rows_are_conservative();
   rows_are_found_at_the_plans_nodes();
+  sample_point_rows_are_where_the_hold_flies();
   warm_equals_cold();
   identical_axes_step_as_per_axis();
   capacity_keeps_the_most_critical();

@@ -68,7 +68,7 @@ struct Crossing {
 
 struct Outcome {
   double min_s = 1e300, worst_row = 0, worst_conservative = 0, final_error = 0;
-  int rows = 0, failures = 0;
+  int rows = 0, sample_rows = 0, failures = 0;
 };
 
 // The chaser flies from the origin to (0.8, 0, 0) while the obstacle crosses its path along y.
@@ -94,11 +94,17 @@ Outcome fly(bool with_path) {
     const auto& p = c.plan();
     for (int i = 0; i < r.keepout_rows; ++i) {  // against the obstacle where it will be
       const auto& row = c.keepout_row(i);
-      const double tk = node_time(row.node, o.horizon);
-      const Vec3 d = p.position(tk) - sc.at(t + tk);
+      // a node's row is at the plan's position there; the sample point's (node kCoeffs: the
+      // control period's sample mean under ConstraintPoints::kFlown) at where the hold of the
+      // applied control flies to by t + Ts
+      const bool sample = row.node == C8::kCoeffs;
+      const double tk = sample ? ts : node_time(row.node, o.horizon);
+      const Vec3 at = sample ? Vec3(x + v * ts + 0.5 * r.control * ts * ts) : p.position(tk);
+      const Vec3 d = at - sc.at(t + tk);
       const Vec3 g(row.g[0], row.g[1], row.g[2]);
       out.worst_row = std::fmin(out.worst_row, g.dot(d) - (ko.threshold - ko.softness * p.slack));
-      out.worst_conservative = std::fmin(out.worst_conservative, sc.s(p.position(tk), t + tk) - g.dot(d));
+      out.worst_conservative = std::fmin(out.worst_conservative, sc.s(at, t + tk) - g.dot(d));
+      out.sample_rows += sample;
       ++out.rows;
     }
     for (int j = 0; j < 20; ++j) {  // the true motion of both between the steps
@@ -115,12 +121,12 @@ Outcome fly(bool with_path) {
 void crossing_obstacle() {
   const Outcome moving = fly(true), frozen = fly(false);
   for (const auto* r : {&moving, &frozen})
-    std::printf("crossing obstacle, %s: min s %.4f, rows %d, worst row residual %.2e, worst "
-                "s - g.d %.2e, final error %.1e m, failures %d\n",
+    std::printf("crossing obstacle, %s: min s %.4f, rows %d (%d at the sample point), worst row "
+                "residual %.2e, worst s - g.d %.2e, final error %.1e m, failures %d\n",
                 r == &moving ? "path at the nodes  " : "assumed at its pose", r->min_s, r->rows,
-                r->worst_row, r->worst_conservative, r->final_error, r->failures);
+                r->sample_rows, r->worst_row, r->worst_conservative, r->final_error, r->failures);
   CHECK(moving.failures == 0 && frozen.failures == 0);
-  CHECK(moving.rows > 10);
+  CHECK(moving.rows > 10 && moving.sample_rows > 0);
   CHECK(moving.worst_row >= -1e-9);           // the final plan meets its rows
   CHECK(moving.worst_conservative >= -1e-9);  // and s >= g . d where the obstacle will be
   CHECK(moving.min_s >= 1.2);                 // clear of the moving obstacle all the way

@@ -268,17 +268,21 @@ def test_moving_obstacle_rows_hold_where_it_will_be():
     ctl.set_keepout(CHASER, [OBSTACLE], threshold=1.5)
     start, velocity = np.array([0.4, -0.45, 0.02]), np.array([0.0, 0.012, 0.0])
     x, v, goal = np.zeros(3), np.zeros(3), np.array([0.8, 0.0, 0.0])
-    worst_gap, min_s, rows = np.inf, np.inf, 0
+    worst_gap, min_s, rows, sample_rows = np.inf, np.inf, 0, 0
     for k in range(300):
         t = 0.5 * k
         path = start + np.outer(t + ctl.node_times, velocity)
         r = ctl.step(x, v, goal, obstacle_poses=[(start + t * velocity, IDENTITY)], obstacle_paths=[path])
         assert r.ok
         for row in ctl.keepout_rows():
-            tk = ctl.node_times[row["node"]]
-            d = ctl.evaluate(tk)[0] - (start + (t + tk) * velocity)
-            s = scale_factor(CHASER, (ctl.evaluate(tk)[0], IDENTITY), OBSTACLE,
-                             (start + (t + tk) * velocity, IDENTITY)).s
+            if row["node"] == len(ctl.node_times):  # the sample point: where the hold is at t + Ts
+                tk, at = 0.5, x + 0.5 * v + 0.125 * r.control
+                sample_rows += 1
+            else:
+                tk = ctl.node_times[row["node"]]
+                at = ctl.evaluate(tk)[0]
+            d = at - (start + (t + tk) * velocity)
+            s = scale_factor(CHASER, (at, IDENTITY), OBSTACLE, (start + (t + tk) * velocity, IDENTITY)).s
             worst_gap = min(worst_gap, s - row["gradient"] @ d)  # conservative: s >= g . d
             rows += 1
         for tj in np.linspace(0.0, 0.5, 10, endpoint=False):
@@ -286,7 +290,7 @@ def test_moving_obstacle_rows_hold_where_it_will_be():
             min_s = min(min_s, scale_factor(CHASER, (p, IDENTITY), OBSTACLE,
                                             (start + (t + tj) * velocity, IDENTITY)).s)
         x, v = x + 0.5 * v + 0.125 * r.control, v + 0.5 * r.control
-    assert rows > 10 and worst_gap >= -1e-9
+    assert rows > 10 and sample_rows > 0 and worst_gap >= -1e-9
     assert min_s >= 1.2
     assert np.linalg.norm(x - goal) < 0.01
 
