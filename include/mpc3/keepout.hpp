@@ -16,10 +16,10 @@
 // a step with rows, the first solve and the first re-solve each start from the working set they
 // ended with on that step: Controller::step.)
 //
-// Where the rows are. At the nodes, and with a sample-mean control under ConstraintPoints::kFlown
-// (a control period, the defaults otherwise) not at the nodes within the first period (t0, t0 +
-// Ts) but at the sample point instead: x0 + v0 Ts + Ts (v(t0 + Ts) - v0) / 2, where the hold of
-// the applied control flies to (exact, linear in alpha). A node 0.38 s ahead of a 0.5 s period
+// Where the rows are. At the nodes; with a sample-mean control under ConstraintPoints::kFlown
+// (the defaults once control_period > 0) not at the nodes within the first period (t0, t0 + Ts)
+// but at the sample point instead: x0 + v0 Ts + Ts (v(t0 + Ts) - v0) / 2, where the hold of the
+// applied control flies to (exact, linear in alpha). A node 0.38 s ahead of a 0.5 s period
 // is a point the hold never flies through, and a row there pinned the plan to it: gliding along
 // a face at s_thr the applied control took turns from step to step (test_keepout's
 // sample_point_rows_are_where_the_hold_flies). An obstacle on a path is placed at the sample
