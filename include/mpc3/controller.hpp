@@ -104,11 +104,12 @@ class Controller {
       ko_.nodes.template topRightCorner<kCoeffs, 1>() = (ops.nodes.array() + 1).template cast<Scalar>();
       ko_.nodes(kCoeffs, kCoeffs) = Scalar(ts / h);
       ko_.sample_point = sample_point;
-      ko_.sample_from = 0;  // the first node after t0 + Ts (nodes descend), or the last node
-      for (int k = 0; k < kCoeffs; ++k) {  // (Transcription::node_within_first_period's test)
-        ko_.within_first_period[k] = sample_point && h * (ops.nodes(k) + 1) < ts;
-        if (!ko_.within_first_period[k]) ko_.sample_from = k;
-      }
+      ko_.first_in_period = kCoeffs;  // nodes descend: those within the period come last
+      while (sample_point && ko_.first_in_period > 0 &&
+             Transcription::within_first_period(o, ops.nodes(ko_.first_in_period - 1)))
+        --ko_.first_in_period;
+      // the interpolation's node: the first after t0 + Ts, or the last one
+      ko_.sample_from = ko_.first_in_period > 0 ? ko_.first_in_period - 1 : 0;
       ko_.sample_weight = Scalar(ts / (h * (ops.nodes(ko_.sample_from) + 1)));
     }
     const Eigen::Matrix<double, 1, kCoeffs> applied =
@@ -424,7 +425,7 @@ class Controller {
       // t0 + Ts takes its place (ConstraintPoints::kFlown).
       const bool sample = ko_.sample_point;
       for (int k = 0; k < kPoints; ++k) {
-        if (k < kCoeffs ? sample && ko_.within_first_period[k] : !sample) continue;
+        if (k < kCoeffs ? k >= ko_.first_in_period : !sample) continue;
         bool has_row = false;
         for (int i = 0; i < num_added; ++i) has_row |= added[i].obstacle == o && added[i].node == k;
         if (has_row) continue;
@@ -562,11 +563,12 @@ class Controller {
     // Row k < kCoeffs: gamma(tau_k), the position at node k from alpha, then tau_k + 1; row
     // kCoeffs the same for the sample point (configure).
     Eigen::Matrix<Scalar, kPoints, kCoeffs + 1, Eigen::RowMajor> nodes;
-    // With a sample-mean control under ConstraintPoints::kFlown the rows are at the nodes beyond
-    // the first period and at the sample point (find_keepout_rows); an obstacle's path is
-    // interpolated there from its pose towards node sample_from, by sample_weight (obstacle_at).
+    // With a sample-mean control under ConstraintPoints::kFlown the rows are at the nodes before
+    // first_in_period (the rest lie within the first period; kCoeffs without the sample point)
+    // and at the sample point (find_keepout_rows); an obstacle's path is interpolated there from
+    // its pose towards node sample_from, by sample_weight (obstacle_at).
     bool sample_point = false;
-    bool within_first_period[kCoeffs] = {};
+    int first_in_period = kCoeffs;
     int sample_from = 0;
     Scalar sample_weight = 0;
     KeepOutCandidate<Scalar> rows[K > 0 ? K : 1];  // the last step's rows

@@ -149,9 +149,14 @@ struct IccTranscription {
   // active-set changes each time: 0.86 a step in bench/m7's loop, 0.20 without it). The node's
   // control row stays: without it the plan bought its cost down with controls of 1e4 times the
   // limit within the period, which no hold flies.
+  // (With keep-out, the controller gives these nodes no row either: controller.hpp.)
   template <int Q, typename Scalar>
   static bool node_within_first_period(const Options<Q, Scalar>& o, int k) {
-    return double(o.horizon) / 2 * (cheb::node(k, kCoeffs) + 1) < double(o.control_period);
+    return within_first_period(o, cheb::node(k, kCoeffs));
+  }
+  template <int Q, typename Scalar>
+  static bool within_first_period(const Options<Q, Scalar>& o, double tau) {
+    return double(o.horizon) / 2 * (tau + 1) < double(o.control_period);
   }
 };
 

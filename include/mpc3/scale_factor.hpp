@@ -245,7 +245,11 @@ class SmallLP {
   void set_offset(const Eigen::Matrix<S, 3, 1>& r) {
     r_ = r;
     for (int j = 0; j < linear_from; ++j) h(j) = 0;
-    for (int j = linear_from; j < rows; ++j) h(j) = g.row(j).template head<3>().dot(r);
+    for (int j = linear_from; j < rows; ++j) h(j) = offset_row(j).dot(r.transpose());
+  }
+  // Row j of H.
+  Eigen::Matrix<S, 1, 3> offset_row(int j) const {
+    return j < linear_from ? Eigen::Matrix<S, 1, 3>::Zero().eval() : g.row(j).template head<3>().eval();
   }
 
   // x and the multipliers from the basis rows_in (ascending) alone, for set_offset(r)'s h: the
@@ -306,8 +310,7 @@ class SmallLP {
     }
     lu_dual_ = lambda_max > 0 && lambda_min >= -Tol::dual * lambda_max && stationarity() <= kStationary;
     Rhs3 hw;  // h_w = hw r
-    for (int i = 0; i < 4; ++i)
-      hw.row(i) = g.row(w[i]).template head<3>() * S(w[i] < linear_from ? 0 : 1);
+    for (int i = 0; i < 4; ++i) hw.row(i) = offset_row(w[i]);
     vertex_map_ = lu_solve(hw);
     for (int i = 0; i < 4; ++i) lu_rows_[i] = w[i];
     return true;
