@@ -162,7 +162,7 @@ class ActiveSetSolver {
     if (num_active_ == 0 && equalities > 0 && !add_equalities(rows, lo, hi))
       return fail(Status::kInfeasible);
     bool refactored = false, skip_search = false;
-    int degenerate_run = 0, missed = 0;
+    int degenerate_run = 0, missed = 0, replaced = 0;
     const int stall_limit = 2 * kMaxActive + 10;
     for (;;) {
       solve_kkt(lo, hi);
@@ -203,9 +203,23 @@ class ActiveSetSolver {
         // bounded number of times (the search may drop it again).
         if (++missed > kMaxActive) return fail(Status::kNumericalFailure);
       }
+      // A member parallel to the entering row on its side (Rows::parallel: the same direction,
+      // other bounds and softness) is the row it takes over from: it leaves now, its multiplier
+      // passed on, instead of by the next iteration's dual step (where a transfer reaches its
+      // speed limit, the velocity at t0 + Ts takes over from the mean control, on each axis).
+      // Any multipliers >= 0 are a legal start. At most kMaxActive times a solve, so that two
+      // such rows cannot take turns forever.
+      S lambda_new = 0;
+      const int parallel = rows.parallel(add_row);
+      if (parallel >= 0 && replaced < kMaxActive && in_set_[parallel] == flag_of(add_side)) {
+        int k = 0;
+        while (row_[k] != parallel) ++k;
+        lambda_new = lambda_[k];
+        remove(k);
+        ++replaced;
+      }
       // Add the most violated constraint; while it is linearly dependent on W, take the dual ray
       // step that removes a blocking constraint (or proves infeasibility).
-      S lambda_new = 0;
       for (;;) {
         if (append(rows, add_row, add_side)) break;
         int blk = -1;
@@ -485,8 +499,9 @@ class ActiveSetSolver {
     return true;
   }
 
-  // Remove W member k: a rank-one update of the trailing factor, then close the gap.
-  void remove(int k) {
+  // Remove W member k: a rank-one update of the trailing factor, then close the gap. Out of line:
+  // inlined at solve()'s three calls, it cost the Teensy image 5.5 KB.
+  [[gnu::noinline]] void remove(int k) {
     const int m = num_active_;
     if (y_valid_ > k) y_valid_ = k;
     in_set_[row_[k]] &= static_cast<std::uint8_t>(side_[k] == 0 ? 0 : ~flag_of(side_[k]));

@@ -110,6 +110,15 @@ class BlockRows {
   int vars() const { return kMaxVars; }
 
   bool sides_differ(int i) const { return soft(i) != 0; }
+  // A row of the same axis with the same direction on alpha as row i, a positive multiple of it,
+  // with other bounds and softness, or -1: the sample-mean control and the velocity at t0 + Ts,
+  // (v(t0 + Ts) - v0) / Ts and v(t0 + Ts) (IccTranscription::rows). Whichever binds is the one
+  // in W, so where one takes over from the other the solver swaps them (ActiveSetSolver::solve).
+  int parallel(int i) const {
+    if (i >= kBlockRows) return -1;
+    const int r = i % RB;
+    return parallel_[r] == 0 ? -1 : i - r + parallel_[r] - 1;
+  }
   // An equality (lo = hi, sides equal) needs a hard row: none without a hard block row, the
   // slack row being soft, unless coupled rows are in use (they are counted as before). (The
   // solver's count, 31 rows at <3,3>, was an eighth of a step near the target.)
@@ -228,6 +237,20 @@ class BlockRows {
 
   S soft(int i) const { return soft_[i]; }
 
+  // parallel(): from the transcribed rows, the same on every axis (BlockQp::set_axis).
+  template <typename RowMatrix>
+  void set_parallel(const RowMatrix& C) {
+    for (int r = 0; r < RB; ++r) {
+      parallel_[r] = 0;
+      const double nr = C.row(r).norm();
+      for (int p = 0; p < RB && nr > 0 && parallel_[r] == 0; ++p) {
+        const double np = C.row(p).norm();
+        if (p != r && np > 0 && C.row(r).dot(C.row(p)) >= (1 - 1e-12) * nr * np)
+          parallel_[r] = static_cast<std::int8_t>(p + 1);
+      }
+    }
+  }
+
   Block g_[kStoredAxes];
   S soft_[kMaxRows] = {};  // every row's softness / sqrt(rho), normalised: block, slack (1), coupled
   static constexpr int kStore = K > 0 ? K : 1;  // no zero-length arrays
@@ -238,6 +261,7 @@ class BlockRows {
   std::int16_t num_coupled_ = 0;
   std::int16_t first_coupled_ = kBlockRows;  // kBlockRows + 1 with the slack row
   bool hard_block_rows_ = true;              // some block row has softness 0 (BlockQp::set_axis)
+  std::int8_t parallel_[RB] = {};            // set_parallel: that row + 1, 0 none
 };
 
 template <int NB, int RB, int Q, typename S, int K = 0, bool Identical = false>
@@ -268,6 +292,7 @@ class BlockQp {
   void set_axis(int a, const Axis& p, const RowMatrix& C, double rho, const Basis* basis = nullptr) {
     const int sa = Rows::stored(a);
     c_ = C.template cast<S>();
+    rows_.set_parallel(C);
     Eigen::Matrix<double, NB, NB, Eigen::RowMajor> l = p.H;
     cholesky_in_place(l.data(), NB, NB, 1e-13);
     // Row r of the transformed problem is [L^-1 c_r, -s_r/sqrt(rho)] <= hi_r + ...; each is scaled

@@ -70,6 +70,7 @@ class DenseRows {
     return s.value();
   }
   bool sides_differ(int) const { return false; }
+  int parallel(int) const { return -1; }  // (BlockRows::parallel)
   S dot(int i, int side, const S* u) const {
     const S* r = row(i);
     S s = 0;

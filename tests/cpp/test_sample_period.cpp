@@ -255,6 +255,31 @@ void flown_cruise() {
   CHECK(flown.v_excess <= start.v_excess + 2e-5);
 }
 
+// Where a transfer reaches its speed limit, the velocity row at t0 + Ts takes over from the
+// sample-mean control row of the same axis (the two bound the same functional of alpha), and the
+// other way round when the speed falls: one active-set change per axis (ActiveSetSolver's
+// replacement of a parallel member), not an addition and then a removal (6 changes here before),
+// with the cold solve's plan.
+void speed_limit_takes_over_in_one_change() {
+  static mpc3::Controller<3, 3> warm, cold;
+  const mpc3::Options<3> o = docking(0.5);
+  CHECK(warm.configure(o) == mpc3::Status::kOptimal);
+  CHECK(cold.configure(o) == mpc3::Status::kOptimal);
+  const Eigen::Vector3d x(1, -1, 0.8), towards(-1, 1, -1), target = Eigen::Vector3d::Zero();
+  // the speed on every axis, and the changes the step may take (3: one per axis)
+  const double speeds[] = {0, 0.005, 0.018, 0.02, 0.005, 0.018};
+  const int changes[] = {12, 0, 3, 0, 3, 3};
+  for (int k = 0; k < 6; ++k) {
+    const auto r = warm.step(x, speeds[k] * towards, target);
+    cold.reset();
+    const auto rc = cold.step(x, speeds[k] * towards, target);
+    CHECK(r.status == mpc3::Status::kOptimal && rc.status == mpc3::Status::kOptimal);
+    CHECK(r.iterations <= changes[k]);
+    CHECK((warm.plan().alpha - cold.plan().alpha).norm() <= 1e-12);
+    CHECK((r.control - rc.control).norm() <= 1e-14);
+  }
+}
+
 void invalid_periods() {
   static mpc3::Controller<3, 1> c;
   mpc3::Options<1> o;
@@ -289,6 +314,7 @@ int main() {
   flown_rows();
   flown_cruise<3>();
   flown_cruise<8>();
+  speed_limit_takes_over_in_one_change();
   invalid_periods();
   return check::summary("test_sample_period");
 }
