@@ -13,6 +13,8 @@
 #include <cmath>
 #include <limits>
 
+#include "scaling.hpp"  // all_finite
+
 namespace mpc3 {
 
 template <typename S>
@@ -205,10 +207,17 @@ struct Pose {
   }
 
   // Finite, and the rotation is proper and orthonormal to GeometryTolerances::rotation.
+  // R'R - I by its six distinct entries and det R as the columns' triple product, and the
+  // finiteness without Eigen's per-entry branches: a keep-out step checks every pose it is given,
+  // and with the full products the check was 5 % of bench_keepout's loop (x86 instructions).
   bool valid() const {
-    if (!(position.allFinite() && rotation.allFinite())) return false;
-    const Mat3 e = rotation.transpose() * rotation - Mat3::Identity();
-    return e.cwiseAbs().maxCoeff() <= GeometryTolerances<Scalar>::rotation && rotation.determinant() > 0;
+    if (!(all_finite(position) && all_finite(rotation))) return false;
+    const auto c0 = rotation.col(0), c1 = rotation.col(1), c2 = rotation.col(2);
+    const Scalar e[6] = {c0.squaredNorm() - 1, c1.squaredNorm() - 1, c2.squaredNorm() - 1,
+                         c0.dot(c1),           c0.dot(c2),           c1.dot(c2)};
+    for (const Scalar x : e)
+      if (!(std::fabs(x) <= GeometryTolerances<Scalar>::rotation)) return false;
+    return c0.dot(c1.cross(c2)) > 0;
   }
 };
 

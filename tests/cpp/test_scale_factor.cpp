@@ -139,6 +139,21 @@ void test_pose_validation() {
   CHECK(!Pose::from_quaternion(r, 0, 0, 0, 0).valid());
   CHECK(!Pose::from_quaternion(r, NAN, 0, 0, 0).valid());
   CHECK(!Pose::from_quaternion(Vec3(NAN, 0, 0), 1, 0, 0, 0).valid());
+  // Pose::valid itself: finite, orthonormal columns (each of R'R - I within the tolerance), proper
+  const Mat3 q = Pose::from_quaternion(r, 0.5, 0.5, 0.5, 0.5).rotation;
+  CHECK(Pose(Vec3(1e300, -1e300, 0), q).valid());  // huge but finite
+  CHECK(!Pose(Vec3(INFINITY, 0, 0), q).valid());
+  CHECK(!Pose(r, -q).valid());                       // a reflection: orthonormal, det -1
+  CHECK(!Pose(r, 1.001 * q).valid());                // column norms
+  for (int i = 0; i < 9; ++i) {
+    Mat3 m = q;
+    m(i) += 1e-3;  // one entry off: a norm or an angle between two columns
+    CHECK(!Pose(r, m).valid());
+    m(i) = q(i) + 1e-13;  // within the tolerance
+    CHECK(Pose(r, m).valid());
+    m(i) = NAN;
+    CHECK(!Pose(r, m).valid());
+  }
   // a quaternion rotation agrees with the axis-angle one: 90 deg about z
   const double c = std::sqrt(0.5);
   const Pose p = Pose::from_quaternion(r, c, 0, 0, c);
