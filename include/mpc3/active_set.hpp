@@ -187,6 +187,7 @@ class ActiveSetSolver {
       int add_row = 0, add_side = 0;
       const bool searched = !skip_search;
       if (searched) most_violated(rows, lo, hi, noise_, add_row, add_side);
+      const bool found_by_search = searched && add_side != 0;  // (products_ and w_ are its)
       skip_search = false;
       if (add_side == 0) {
         // Apparently optimal: certify (refine w on W, then every row against its own bounds).
@@ -209,9 +210,14 @@ class ActiveSetSolver {
       // speed limit, the velocity at t0 + Ts takes over from the mean control, on each axis).
       // Any multipliers >= 0 are a legal start. At most kMaxActive times a solve, so that two
       // such rows cannot take turns forever.
+      // Where one block's row takes over, the other blocks' rows often do too (every axis reaches
+      // its speed limit at once): those violated at this w are swapped in the same iteration
+      // (takeovers), not one iteration each, found before append() reuses w_.
       S lambda_new = 0;
+      int takeover[kBlocks], num_takeovers = 0;
       const int parallel = rows.parallel(add_row);
       if (parallel >= 0 && replaced < kMaxActive && in_set_[parallel] == flag_of(add_side)) {
+        if (found_by_search) num_takeovers = takeovers(rows, lo, hi, block_of(add_row), takeover);
         int k = 0;
         while (row_[k] != parallel) ++k;
         lambda_new = lambda_[k];
@@ -245,6 +251,11 @@ class ActiveSetSolver {
       }
       if (!skip_search) lambda_[num_active_ - 1] = lambda_new;
       if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
+      for (int t = 0; t < num_takeovers && !skip_search && replaced < kMaxActive; ++t) {
+        if (!take_over(rows, takeover[t])) continue;
+        ++replaced;
+        if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
+      }
     }
   }
 
@@ -655,6 +666,48 @@ class ActiveSetSolver {
       if (screened) rows.products(w_, products_);
       check_rows(rows, lo, hi, cert_row_, cert_side_);
     }
+  }
+
+  // Rows outside W, one per block other than `skip`, that take over from a parallel member
+  // (Rows::parallel) as the search's entering row did: violated beyond the search's threshold
+  // on the member's side at this w, by this search's products (a block with a member is never
+  // held, so its products are formed). Into row[], their count returned.
+  int takeovers(const Rows& rows, const S* lo, const S* hi, int skip, int* row) const {
+    int n = 0;
+    if constexpr (Rows::kBlocks > 0) {
+      constexpr int kPer = Rows::kRowsPerBlock;
+      for (int b = 0; b < Rows::kBlocks; ++b) {
+        if (b == skip || block_members_[b] == 0) continue;
+        for (int i = b * kPer; i < (b + 1) * kPer; ++i) {
+          const int p = rows.parallel(i);
+          if (p < 0 || in_set_[i] != 0 || !(in_set_[p] == kUpper || in_set_[p] == kLower)) continue;
+          const S c = products_[i], d = rows.shared(i, w_);
+          const S violation = in_set_[p] == kUpper ? c + d - hi[i] : d - c + lo[i];
+          if (violation > tolerance(rows, i, lo, hi) + noise_ / rows.inv_norm(i)) {
+            row[n++] = i;
+            break;
+          }
+        }
+      }
+    }
+    return n;
+  }
+
+  // Row `row` takes its parallel member's place in W (takeovers), the member's multiplier passed
+  // on; false if that member has left W since. A dependent row (it should not be: it differs
+  // from the member in its slack entry only) is not forced in, and W is one smaller, which is
+  // as legal (any subset of a dual feasible W is). Out of line: it is rare, and inlined, with
+  // its append(), the <3,3> image was 0.7 KB larger.
+  [[gnu::noinline]] bool take_over(const Rows& rows, int row) {
+    const int from = rows.parallel(row);
+    if (from < 0 || !(in_set_[from] == kUpper || in_set_[from] == kLower)) return false;
+    int k = 0;
+    while (row_[k] != from) ++k;
+    const S lambda = lambda_[k];
+    const std::int8_t side = side_[k];
+    remove(k);
+    if (append(rows, row, side)) lambda_[num_active_ - 1] = lambda;
+    return true;
   }
 
   // Block b's rows all hold at w, proven without their products. Its rows have norm 1 and act on
