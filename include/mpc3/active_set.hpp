@@ -187,7 +187,7 @@ class ActiveSetSolver {
       int add_row = 0, add_side = 0;
       const bool searched = !skip_search;
       if (searched) most_violated(rows, lo, hi, noise_, add_row, add_side);
-      const bool found_by_search = searched && add_side != 0;  // (products_ and w_ are its)
+      const bool found_by_search = searched && add_side != 0;  // (products_ and w_ are the search's)
       skip_search = false;
       if (add_side == 0) {
         // Apparently optimal: certify (refine w on W, then every row against its own bounds).
@@ -212,17 +212,19 @@ class ActiveSetSolver {
       // such rows cannot take turns forever.
       // Where one block's row takes over, the other blocks' rows often do too (every axis reaches
       // its speed limit at once): those violated at this w are swapped in the same iteration
-      // (takeovers), not one iteration each, found before append() reuses w_.
+      // (takeovers), not one iteration each, found before append() reuses w_. The members they
+      // replace leave together, the last in W first (leave()).
       S lambda_new = 0;
       int takeover[kBlocks], num_takeovers = 0;
+      S takeover_lambda[kBlocks];
+      std::int8_t takeover_side[kBlocks];
       const int parallel = rows.parallel(add_row);
       if (parallel >= 0 && replaced < kMaxActive && in_set_[parallel] == flag_of(add_side)) {
-        if (found_by_search) num_takeovers = takeovers(rows, lo, hi, block_of(add_row), takeover);
-        int k = 0;
-        while (row_[k] != parallel) ++k;
-        lambda_new = lambda_[k];
-        remove(k);
-        ++replaced;
+        if (found_by_search)
+          num_takeovers =
+              takeovers(rows, lo, hi, block_of(add_row), kMaxActive - 1 - replaced, takeover);
+        lambda_new = leave(rows, parallel, takeover, num_takeovers, takeover_lambda, takeover_side);
+        replaced += 1 + num_takeovers;
       }
       // Add the most violated constraint; while it is linearly dependent on W, take the dual ray
       // step that removes a blocking constraint (or proves infeasibility).
@@ -251,9 +253,8 @@ class ActiveSetSolver {
       }
       if (!skip_search) lambda_[num_active_ - 1] = lambda_new;
       if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
-      for (int t = 0; t < num_takeovers && !skip_search && replaced < kMaxActive; ++t) {
-        if (!take_over(rows, takeover[t])) continue;
-        ++replaced;
+      for (int t = 0; t < num_takeovers; ++t) {
+        enter(rows, takeover[t], takeover_side[t], takeover_lambda[t]);
         if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
       }
     }
@@ -668,15 +669,15 @@ class ActiveSetSolver {
     }
   }
 
-  // Rows outside W, one per block other than `skip`, that take over from a parallel member
-  // (Rows::parallel) as the search's entering row did: violated beyond the search's threshold
-  // on the member's side at this w, by this search's products (a block with a member is never
-  // held, so its products are formed). Into row[], their count returned.
-  int takeovers(const Rows& rows, const S* lo, const S* hi, int skip, int* row) const {
+  // Rows outside W, one per block other than `skip` and at most `most`, that take over from a
+  // parallel member (Rows::parallel) as the search's entering row did: violated beyond the
+  // search's threshold on the member's side at this w, by this search's products (a block with
+  // a member is never held, so its products are formed). Into row[], their count returned.
+  int takeovers(const Rows& rows, const S* lo, const S* hi, int skip, int most, int* row) const {
     int n = 0;
     if constexpr (Rows::kBlocks > 0) {
       constexpr int kPer = Rows::kRowsPerBlock;
-      for (int b = 0; b < Rows::kBlocks; ++b) {
+      for (int b = 0; b < Rows::kBlocks && n < most; ++b) {
         if (b == skip || block_members_[b] == 0) continue;
         for (int i = b * kPer; i < (b + 1) * kPer; ++i) {
           const int p = rows.parallel(i);
@@ -693,21 +694,35 @@ class ActiveSetSolver {
     return n;
   }
 
-  // Row `row` takes its parallel member's place in W (takeovers), the member's multiplier passed
-  // on; false if that member has left W since. A dependent row (it should not be: it differs
-  // from the member in its slack entry only) is not forced in, and W is one smaller, which is
-  // as legal (any subset of a dual feasible W is). Out of line: it is rare, and inlined, with
-  // its append(), the <3,3> image was 0.7 KB larger.
-  [[gnu::noinline]] bool take_over(const Rows& rows, int row) {
-    const int from = rows.parallel(row);
-    if (from < 0 || !(in_set_[from] == kUpper || in_set_[from] == kLower)) return false;
-    int k = 0;
-    while (row_[k] != from) ++k;
-    const S lambda = lambda_[k];
-    const std::int8_t side = side_[k];
-    remove(k);
+  // The members that the entering row and the takeovers' rows replace leave W: the entering
+  // row's parallel member `first` (its multiplier returned) and the parallel member of each
+  // row[t] (its multiplier and side into lambda[t], side[t]). The last in W leaves first: a
+  // removal updates only the factor's rows after it. Out of line, like enter(): both are rare.
+  [[gnu::noinline]] S leave(const Rows& rows, int first, const int* row, int count, S* lambda,
+                            std::int8_t* side) {
+    int at[kBlocks + 1];  // each member's place in W; -1 once it has left
+    S first_lambda = 0;
+    for (int j = 0; j <= count; ++j) {
+      const int member = j == 0 ? first : rows.parallel(row[j - 1]);
+      int k = 0;
+      while (row_[k] != member) ++k;
+      at[j] = k;
+      if (j == 0) first_lambda = lambda_[k];
+      else lambda[j - 1] = lambda_[k], side[j - 1] = side_[k];
+    }
+    for (int left = 0; left <= count; ++left) {
+      int last = 0;
+      for (int j = 1; j <= count; ++j) last = at[j] > at[last] ? j : last;
+      remove(at[last]);
+      at[last] = -1;
+    }
+    return first_lambda;
+  }
+  // Row `row` enters W with multiplier lambda (a takeover's). A dependent row (it should not be:
+  // it differs from the member it replaces in its slack entry only) is not forced in, and W is
+  // one smaller, which is as legal (any subset of a dual feasible W is).
+  [[gnu::noinline]] void enter(const Rows& rows, int row, int side, S lambda) {
     if (append(rows, row, side)) lambda_[num_active_ - 1] = lambda;
-    return true;
   }
 
   // Block b's rows all hold at w, proven without their products. Its rows have norm 1 and act on
