@@ -124,8 +124,7 @@ class ActiveSetSolver {
   void seed(const Rows& rows, const int* row, const std::int8_t* side, int count) {
     reset();
     v_ = nullptr;  // the shifts of the bounds are the next solve's (vdot_), not a stale v's
-    for (int k = 0; k < count; ++k)
-      if (append(rows, row[k], side[k])) lambda_[num_active_ - 1] = 0;
+    for (int k = 0; k < count; ++k) append_with(rows, row[k], side[k], 0);
   }
 
   void set_max_iterations(int n) { max_iterations_ = n > 0 ? n : 1; }
@@ -214,17 +213,20 @@ class ActiveSetSolver {
       // its speed limit at once): those violated at this w are swapped in the same iteration
       // (takeovers), not one iteration each, found before append() reuses w_. The members they
       // replace leave together, the last in W first (leave()).
+      // swap[0] is the search's row (it enters below), swap[1..swaps) the takeovers' rows.
       S lambda_new = 0;
-      int takeover[kBlocks], num_takeovers = 0;
-      S takeover_lambda[kBlocks];
-      std::int8_t takeover_side[kBlocks];
+      int swap[kBlocks + 1], swaps = 0;
+      S swap_lambda[kBlocks + 1];
+      std::int8_t swap_side[kBlocks + 1];
       const int parallel = rows.parallel(add_row);
       if (parallel >= 0 && replaced < kMaxActive && in_set_[parallel] == flag_of(add_side)) {
+        swap[0] = add_row;
+        swaps = 1;
         if (found_by_search)
-          num_takeovers =
-              takeovers(rows, lo, hi, block_of(add_row), kMaxActive - 1 - replaced, takeover);
-        lambda_new = leave(rows, parallel, takeover, num_takeovers, takeover_lambda, takeover_side);
-        replaced += 1 + num_takeovers;
+          swaps += takeovers(rows, lo, hi, block_of(add_row), kMaxActive - 1 - replaced, swap + 1);
+        leave(rows, swap, swaps, swap_lambda, swap_side);
+        lambda_new = swap_lambda[0];
+        replaced += swaps;
       }
       // Add the most violated constraint; while it is linearly dependent on W, take the dual ray
       // step that removes a blocking constraint (or proves infeasibility).
@@ -253,8 +255,8 @@ class ActiveSetSolver {
       }
       if (!skip_search) lambda_[num_active_ - 1] = lambda_new;
       if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
-      for (int t = 0; t < num_takeovers; ++t) {
-        enter(rows, takeover[t], takeover_side[t], takeover_lambda[t]);
+      for (int t = 1; t < swaps; ++t) {
+        append_with(rows, swap[t], swap_side[t], swap_lambda[t]);
         if (++iterations_ >= max_iterations_) return fail(Status::kIterationLimit);
       }
     }
@@ -309,6 +311,9 @@ class ActiveSetSolver {
     return lo == hi && !rows.sides_differ(i);
   }
   static S bound_of(int side, S lo, S hi) { return side < 0 ? -lo : hi; }
+  // How far a row with product c (the block part) and shared part d (the slack's) lies beyond
+  // its bound on `side`: c + d - hi above, lo - (c - d) below (the slack relaxes both).
+  static S excess(int side, S c, S d, S lo, S hi) { return side < 0 ? d - c + lo : c + d - hi; }
   static std::uint8_t flag_of(int side) { return side < 0 ? kLower : kUpper; }
   // A row that neither the search nor the certificate checks: both sides in W, or a hard row
   // with one side in W (the other is exactly dependent on it).
@@ -552,8 +557,7 @@ class ActiveSetSolver {
     S lam[kMaxActive];
     for (int k = 0; k < m; ++k) row[k] = row_[k], side[k] = side_[k], lam[k] = lambda_[k];
     reset();
-    for (int k = 0; k < m; ++k)
-      if (append(rows, row[k], side[k])) lambda_[num_active_ - 1] = lam[k];
+    for (int k = 0; k < m; ++k) append_with(rows, row[k], side[k], lam[k]);
   }
 
   // x <- L^-1 x and x <- L^-T D^-1 x, in place: with both, x <- (E_W E_W')^-1 x. Both walk L by
@@ -632,7 +636,7 @@ class ActiveSetSolver {
     cert_side_ = 0;
     const auto scan = [&](int i) {
       const S c = products_[i], d = rows.shared(i, w_);
-      const S up = c + d - hi[i], dn = d - c + lo[i];  // -inf for infinite bounds
+      const S up = excess(1, c, d, lo[i], hi[i]), dn = excess(-1, c, d, lo[i], hi[i]);  // -inf: no bound
       if (!(up > 0) && !(dn > 0)) return;  // within its bounds (most rows): no tolerance needed
       const std::uint8_t in = in_set_[i];
       if (in != 0) {  // a member's row: a side in W is the certificate's to check, not the search's
@@ -683,7 +687,7 @@ class ActiveSetSolver {
           const int p = rows.parallel(i);
           if (p < 0 || in_set_[i] != 0 || !(in_set_[p] == kUpper || in_set_[p] == kLower)) continue;
           const S c = products_[i], d = rows.shared(i, w_);
-          const S violation = in_set_[p] == kUpper ? c + d - hi[i] : d - c + lo[i];
+          const S violation = excess(in_set_[p] == kUpper ? 1 : -1, c, d, lo[i], hi[i]);
           if (violation > tolerance(rows, i, lo, hi) + noise_ / rows.inv_norm(i)) {
             row[n++] = i;
             break;
@@ -694,34 +698,29 @@ class ActiveSetSolver {
     return n;
   }
 
-  // The members that the entering row and the takeovers' rows replace leave W: the entering
-  // row's parallel member `first` (its multiplier returned) and the parallel member of each
-  // row[t] (its multiplier and side into lambda[t], side[t]). The last in W leaves first: a
-  // removal updates only the factor's rows after it. Out of line, like enter(): both are rare.
-  [[gnu::noinline]] S leave(const Rows& rows, int first, const int* row, int count, S* lambda,
-                            std::int8_t* side) {
+  // The parallel members of row[0..count) (each in its own block) leave W, their multipliers
+  // and sides into lambda[], side[]. The last in W leaves first: a removal updates only the
+  // factor's rows after it. Out of line: it is rare.
+  [[gnu::noinline]] void leave(const Rows& rows, const int* row, int count, S* lambda,
+                             std::int8_t* side) {
     int at[kBlocks + 1];  // each member's place in W; -1 once it has left
-    S first_lambda = 0;
-    for (int j = 0; j <= count; ++j) {
-      const int member = j == 0 ? first : rows.parallel(row[j - 1]);
+    for (int j = 0; j < count; ++j) {
+      const int member = rows.parallel(row[j]);
       int k = 0;
       while (row_[k] != member) ++k;
-      at[j] = k;
-      if (j == 0) first_lambda = lambda_[k];
-      else lambda[j - 1] = lambda_[k], side[j - 1] = side_[k];
+      at[j] = k, lambda[j] = lambda_[k], side[j] = side_[k];
     }
-    for (int left = 0; left <= count; ++left) {
+    for (int left = 0; left < count; ++left) {
       int last = 0;
-      for (int j = 1; j <= count; ++j) last = at[j] > at[last] ? j : last;
+      for (int j = 1; j < count; ++j) last = at[j] > at[last] ? j : last;
       remove(at[last]);
       at[last] = -1;
     }
-    return first_lambda;
   }
-  // Row `row` enters W with multiplier lambda (a takeover's). A dependent row (it should not be:
-  // it differs from the member it replaces in its slack entry only) is not forced in, and W is
-  // one smaller, which is as legal (any subset of a dual feasible W is).
-  [[gnu::noinline]] void enter(const Rows& rows, int row, int side, S lambda) {
+  // Row `row` enters W with multiplier lambda (>= 0: a seed's 0, refactor's kept one, a
+  // takeover's member's). A dependent row is not forced in, and W is one smaller, which is as
+  // legal (any subset of a dual feasible W is). Out of line: none of its callers is hot.
+  [[gnu::noinline]] void append_with(const Rows& rows, int row, int side, S lambda) {
     if (append(rows, row, side)) lambda_[num_active_ - 1] = lambda;
   }
 
@@ -848,11 +847,11 @@ class ActiveSetSolver {
       const std::uint8_t in = in_set_[i];
       if (in_working_set(rows, i, in)) continue;
       const S c = products_[i], d = rows.shared(i, w_), own = tolerance(rows, i, lo, hi);
-      S up = c + d - hi[i], dn = d - c + lo[i];
+      S up = excess(1, c, d, lo[i], hi[i]), dn = excess(-1, c, d, lo[i], hi[i]);
       S tol = own + rounding(rows) * rows.magnitude(i, w_);
       if ((up > own || dn > own) && !(up > tol || dn > tol)) {
         const S exact = rows.product_accurate(i, w_);
-        up = exact + d - hi[i], dn = d - exact + lo[i];
+        up = excess(1, exact, d, lo[i], hi[i]), dn = excess(-1, exact, d, lo[i], hi[i]);
         tol = own + S(4) * eps() * (std::fabs(exact) + std::fabs(d));
       }
       track_violation(in, i, up, dn, tol, rows.inv_norm(i), worst, row, side);
